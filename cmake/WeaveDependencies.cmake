@@ -1,0 +1,13 @@
+# Every dependency is a Debian 12 package (scripts/install-deps.sh); see docs/building.md.
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.7 REQUIRED)          # target `fcl`; not fcl.pc, which forces -std=c++11
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp 0.6 REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
+find_package(CLI11 2.0 REQUIRED)
+find_package(assimp REQUIRED)
+
+if(WEAVE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

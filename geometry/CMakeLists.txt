@@ -1,0 +1,19 @@
+# Continuous world: poses, shapes, meshes (assimp), robots (urdfdom), collision (FCL).
+weave_add_library(weave_geometry
+  SOURCES
+    src/pose.cpp
+    src/shape.cpp
+    src/mesh_loader.cpp
+    src/robot_model.cpp
+    src/collision_scene.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp)
+
+# The problem description (world, objects, robots, goals), its loader and validation.
+weave_add_library(weave_problem
+  SOURCES
+    src/problem.cpp
+    src/problem_loader.cpp
+    src/problem_scene.cpp
+  PUBLIC_DEPS weave_geometry
+  PRIVATE_DEPS yaml-cpp)

@@ -1,0 +1,105 @@
+// A scene of rigid bodies for collision and distance queries (FCL behind this interface).
+//
+// Bodies are static (obstacles, containers), movable (objects) or robot links. Robots are added
+// from a RobotModel: one body per link with collision geometry, moved by setRobotConfiguration.
+// A movable body can be attached to a robot link; it then keeps its pose relative to that link
+// (X_LB) and moves with it until detached. Collision between two bodies is checked unless the
+// pair is allowed: static-static pairs, a robot's disabled link pairs, an attached body and the
+// link that holds it, and pairs named with allowCollision(). Disabled bodies take part in nothing.
+//
+//   using namespace weave::geometry;
+//   CollisionScene scene;
+//   BodyId table = scene.addBody("table", BodyKind::Static, {{Box{{1, 1, 0.7}}, X_WT}});
+//   BodyId cube = scene.addBody("cube", BodyKind::Movable, {{Box{{0.05, 0.05, 0.05}}}}, X_WC);
+//   RobotId panda = scene.addRobot(model);
+//   scene.setRobotConfiguration(panda, q);
+//   for (const CollisionPair& c : scene.findCollisions()) report(scene.bodyName(c.a), ...);
+//   scene.attach(cube, panda, model.linkIndex("panda_hand"));
+//   DistanceResult d = scene.distance(cube, table);   // signed: negative when penetrating
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "weave/geometry/pose.h"
+#include "weave/geometry/robot_model.h"
+#include "weave/geometry/shape.h"
+
+namespace weave::geometry {
+
+using BodyId = int;
+using RobotId = int;
+
+enum class BodyKind { Static, Movable, RobotLink };
+
+struct CollisionPair {
+  BodyId a, b;  // a < b
+};
+
+struct DistanceResult {
+  // Signed distance in meters: > 0 separated, < 0 penetration depth (approximate for meshes).
+  double distance_m = std::numeric_limits<double>::infinity();
+  Vector3d p_W_a = Vector3d::Zero();  // witness point on body a, world frame
+  Vector3d p_W_b = Vector3d::Zero();  // witness point on body b, world frame
+  BodyId a = -1, b = -1;
+};
+
+class CollisionScene {
+ public:
+  CollisionScene();
+  ~CollisionScene();
+  CollisionScene(CollisionScene&&) noexcept;
+  CollisionScene& operator=(CollisionScene&&) noexcept;
+  CollisionScene(const CollisionScene&) = delete;
+  CollisionScene& operator=(const CollisionScene&) = delete;
+
+  BodyId addBody(const std::string& name, BodyKind kind, std::vector<Geometry> geometries,
+                 const Isometry3d& X_WB = Isometry3d::Identity());
+  // Adds one RobotLink body per link that has collision geometry, named "robot/link", placed at
+  // the model's neutral configuration.
+  RobotId addRobot(const RobotModel& model);
+
+  int numBodies() const;
+  const std::string& bodyName(BodyId body) const;
+  BodyKind bodyKind(BodyId body) const;
+  BodyId findBody(const std::string& name) const;  // -1 if none
+  const Isometry3d& bodyPose(BodyId body) const;
+  Aabb bodyBounds(BodyId body) const;  // in the world, at the current pose
+  // The robot a RobotLink body belongs to (-1 otherwise) and its link index.
+  RobotId robotOf(BodyId body) const;
+  int linkOf(BodyId body) const;
+  const std::vector<BodyId>& robotBodies(RobotId robot) const;
+  const RobotModel& robotModel(RobotId robot) const;
+
+  void setBodyPose(BodyId body, const Isometry3d& X_WB);  // not for robot links
+  void setRobotConfiguration(RobotId robot, const Eigen::VectorXd& q);
+  const Eigen::VectorXd& robotConfiguration(RobotId robot) const;
+  void setEnabled(BodyId body, bool enabled);
+  bool isEnabled(BodyId body) const;
+
+  void attach(BodyId body, RobotId robot, int link);  // keeps the current X_WB
+  void detach(BodyId body);
+  bool isAttached(BodyId body) const;
+
+  void allowCollision(BodyId a, BodyId b, bool allowed = true);
+  bool isCollisionAllowed(BodyId a, BodyId b) const;
+
+  // Every colliding pair that is not allowed, each once, sorted. At most max_pairs.
+  std::vector<CollisionPair> findCollisions(size_t max_pairs = 1000) const;
+  bool inCollision() const;
+  // Pairs between `body` and any other enabled body, not allowed ones.
+  std::vector<CollisionPair> findCollisions(BodyId body) const;
+  bool inCollision(BodyId a, BodyId b) const;
+  // Ignores whether the pair is allowed.
+  DistanceResult distance(BodyId a, BodyId b) const;
+  // Smallest signed distance from `body` to any other enabled body it may collide with.
+  DistanceResult minDistance(BodyId body) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace weave::geometry
