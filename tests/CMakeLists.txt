@@ -17,3 +17,37 @@ weave_add_test(geometry_tests
     geometry/robot_model_test.cpp
     geometry/collision_scene_test.cpp
   DEPS weave_geometry)
+
+weave_add_test(problem_tests
+  SOURCES
+    problem/loader_test.cpp
+  DEPS weave_problem)
+
+# `weave check` on every malformed file under tests/data/malformed (expectations in EXPECTED.txt)
+# and on every example and valid test file.
+set(malformed_dir ${CMAKE_CURRENT_SOURCE_DIR}/data/malformed)
+file(STRINGS ${malformed_dir}/EXPECTED.txt expectations REGEX "^[^#]")
+foreach(line IN LISTS expectations)
+  string(REPLACE "|" ";" fields "${line}")
+  list(GET fields 0 case_file)
+  list(GET fields 1 case_loc)
+  list(GET fields 2 case_msg)
+  add_test(NAME check_bad_input.${case_file}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_bad_input.sh $<TARGET_FILE:weave>
+                   ${malformed_dir} ${case_file} ${case_loc} ${case_msg})
+endforeach()
+
+file(GLOB valid_problems ${PROJECT_SOURCE_DIR}/examples/*/*.yaml ${CMAKE_CURRENT_SOURCE_DIR}/data/valid/*)
+foreach(problem IN LISTS valid_problems)
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${problem})
+  add_test(NAME check_ok.${rel} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_ok.sh $<TARGET_FILE:weave> ${problem})
+endforeach()
+
+add_test(NAME cli.missing_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_bad_input.sh $<TARGET_FILE:weave>
+         ${malformed_dir} no_such_problem.yaml 0 "cannot open the problem file")
+add_test(NAME cli.version COMMAND $<TARGET_FILE:weave> --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^weave [0-9]+\\.[0-9]+\\.[0-9]+")
+add_test(NAME cli.help COMMAND $<TARGET_FILE:weave> --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "check")
+add_test(NAME cli.unknown_option COMMAND $<TARGET_FILE:weave> check --frobnicate x.yaml)
+set_tests_properties(cli.unknown_option PROPERTIES WILL_FAIL ON)

@@ -1,0 +1,158 @@
+// The problem description weave solves: a world with static obstacles, regions and containers,
+// movable objects, robots, and goals. Format v1 is documented in docs/problem-format.md.
+//
+// Frames: W is the world; the floor is the plane z = 0 inside the floor bounds. Meters, radians.
+// Every element remembers where it was written (file, line, column) so that later stages can
+// report a problem with the input precisely.
+//
+//   weave::Problem problem = weave::loadProblem("examples/tidyup/scenario1.yaml");  // throws
+//   for (const weave::Object& o : problem.objects) std::cout << o.name << "\n";      // ProblemError
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "weave/geometry/pose.h"
+#include "weave/geometry/robot_model.h"
+#include "weave/geometry/shape.h"
+
+namespace weave {
+
+using geometry::Isometry3d;
+using geometry::Vector2d;
+using geometry::Vector3d;
+
+// 1-based line and column; line 0 when the location is the file as a whole.
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string str() const;  // "file:line:column: " or "file: "
+};
+
+// Bad input: `what()` is "file:line:column: message".
+class ProblemError : public std::runtime_error {
+ public:
+  ProblemError(SourceLocation where, const std::string& message);
+  const SourceLocation& where() const { return where_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLocation where_;
+  std::string message_;
+};
+
+struct Obstacle {
+  std::string name;
+  geometry::Shape shape;
+  Isometry3d X_WO = Isometry3d::Identity();
+  SourceLocation where;
+};
+
+// A planar area at height z_m: on the floor (z = 0) or on top of a static obstacle.
+struct Region {
+  std::string name;
+  std::vector<Vector2d> polygon_W_m;  // counter-clockwise, in world x, y
+  std::string on;                     // obstacle that carries it; empty for the floor
+  double z_m = 0.0;
+  SourceLocation where;
+};
+
+// An open box standing on the floor: a bottom plate and four walls. Objects go inside.
+struct Container {
+  std::string name;
+  Isometry3d X_WC = Isometry3d::Identity();  // center of the bottom face
+  Vector3d outer_size_m = Vector3d::Zero();
+  double wall_thickness_m = 0.02;
+  std::vector<std::string> accepts;  // object classes; empty = any
+  SourceLocation where;
+
+  // Bottom and walls, in the container frame C.
+  std::vector<geometry::Geometry> walls() const;
+  // The inner area in world x, y (counter-clockwise) and the height of the inner bottom.
+  std::vector<Vector2d> innerPolygon_W() const;
+  double innerBottomZ_m() const;
+};
+
+enum class GraspHands { One = 1, Two = 2 };
+
+// How an object may be held: poses X_OG of the grasp frame G in the object frame O.
+struct GraspSet {
+  std::vector<std::string> families;  // generated: "side" (4 side grasps), "top" (top grasps)
+  int top_count = 4;                  // rotations about z for "top"
+  std::vector<Isometry3d> explicit_X_OG;
+  SourceLocation where;
+};
+
+struct Object {
+  std::string name;
+  std::string object_class;
+  geometry::Shape shape;
+  Isometry3d X_WO_initial = Isometry3d::Identity();
+  double mass_kg = 0.1;
+  GraspHands hands = GraspHands::One;
+  GraspSet grasps;
+  // Clutter is not carried to a goal: it may be pushed aside (move-aside) without a grasp.
+  bool clutter = false;
+  SourceLocation where;
+  SourceLocation pose_where;
+};
+
+enum class RobotKind { PlanarFootprint, Urdf };
+
+struct Robot {
+  std::string name;
+  RobotKind kind = RobotKind::PlanarFootprint;
+  std::string urdf_path;  // resolved, for Urdf robots
+  std::shared_ptr<const geometry::RobotModel> model;
+  Eigen::VectorXd q_start;  // in model->dofNames() order
+  int hands = 2;             // how many objects-hands it can hold with
+  // Body pairs never checked: "robot/link" names, or obstacle, container and object names.
+  std::vector<std::pair<std::string, std::string>> allowed_collisions;
+  SourceLocation where;
+  SourceLocation start_where;
+};
+
+enum class GoalKind { ObjectIn, RobotAt, RobotIn, Fact };
+
+struct Goal {
+  GoalKind kind = GoalKind::ObjectIn;
+  std::string subject;  // object or robot name; empty for facts
+  std::string target;   // region or container name (ObjectIn, RobotIn)
+  Vector3d pose_xyt = Vector3d::Zero();           // RobotAt: x_m, y_m, theta_rad
+  Vector2d tolerance = Vector2d(0.05, 0.1);       // RobotAt: meters, radians
+  std::string fact;                               // Fact: "(door-open)"
+  SourceLocation where;
+};
+
+struct Problem {
+  std::string name;
+  std::string file;  // the problem file as given
+  Vector2d floor_min_m = Vector2d::Zero();
+  Vector2d floor_max_m = Vector2d::Zero();
+  std::vector<Obstacle> obstacles;
+  std::vector<Region> regions;
+  std::vector<Container> containers;
+  std::vector<Object> objects;
+  std::vector<Robot> robots;
+  std::vector<Goal> goals;
+  std::string pddl_domain;  // resolved path, empty if none
+  SourceLocation pddl_where;
+
+  const Object* findObject(const std::string& name) const;
+  const Robot* findRobot(const std::string& name) const;
+  const Region* findRegion(const std::string& name) const;
+  const Container* findContainer(const std::string& name) const;
+  const Obstacle* findObstacle(const std::string& name) const;
+};
+
+// Reads and validates a problem file (YAML, or JSON). Throws ProblemError for any bad input:
+// syntax, unknown keys, wrong types, missing or unreadable files, duplicate or unknown names,
+// bodies that start in collision or outside the world.
+Problem loadProblem(const std::string& path);
+
+}  // namespace weave
