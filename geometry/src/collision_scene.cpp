@@ -1,0 +1,778 @@
+// CollisionScene on FCL 0.7. Every FCL type stays in this file.
+//
+// Each body owns one fcl::CollisionObjectd per convex piece of its geometries (a primitive, a
+// mesh, or one convex part of a prism), all registered in a single dynamic AABB tree. The body
+// id rides in the object's user data.
+//
+// Shapes:
+//   Box, Cylinder, Sphere -> the FCL primitive (solid).
+//   Mesh                  -> BVHModel<OBBRSS>, built once per TriangleMesh and shared. A mesh is
+//                            a surface: something wholly inside a closed mesh does not touch it.
+//   Prism                 -> the polygon cut into convex parts (ear clipping, then
+//                            Hertel-Mehlhorn merging), each extruded into an fcl::Convexd.
+//                            Prisms are therefore solid: a box inside a prism's arm collides even
+//                            when it does not cross the prism's surface, which an extruded
+//                            triangle mesh (a BVH surface) would miss.
+//
+// Signed distance (distance(), minDistance()): the minimum over the object pairs of two bodies.
+// FCL 0.7's signed distance (enable_signed_distance) is not used, for three reasons found here:
+// its libccd EPA trips an assertion that aborts the process on some box-box configurations
+// (Debian builds libfcl with assertions on), it runs GJK on sphere pairs instead of the exact
+// closed forms, and for meshes it only keeps a single contact. Instead:
+//   * primitives and convex parts: unsigned fcl::distance (GJK; closed forms for sphere-sphere,
+//     sphere-box, sphere-cylinder). When it says they touch or overlap (<= kTouch), a collision
+//     query with contacts gives the depth (closed forms for box-box, sphere-box, sphere-sphere;
+//     libccd MPR otherwise, approximate): distance = -depth, witnesses the deepest points.
+//   * pairs with a mesh: a collision query with up to kMaxContacts contacts first; if it
+//     collides, distance = -(largest contact depth), both witness points at that contact. This
+//     is approximate: FCL's depths are per triangle (mesh-mesh contacts can report up to a
+//     triangle's size, or 0 for coplanar faces, so at least kMinDepth is reported to keep the
+//     sign). Otherwise the unsigned BVH distance, which is exact. The collision query comes
+//     first because FCL leaves a sphere-triangle distance uninitialized when they intersect.
+//     FCL 0.7 also reports sphere-mesh witnesses in local frames and does not swap its answer
+//     for (shape, mesh) argument order: both are corrected here.
+// Rule of thumb for callers: the sign is reliable everywhere; negative magnitudes are exact for
+// sphere/box pairs, close for other primitives, and only indicative when a mesh is involved.
+#include "weave/geometry/collision_scene.h"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <numeric>
+#include <set>
+#include <tuple>
+#include <unordered_map>
+#include <utility>
+
+namespace weave::geometry {
+namespace {
+
+using Object = fcl::CollisionObjectd;
+using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
+using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
+
+constexpr double kTouch = 1e-9;         // unsigned distances below this get a contact query
+constexpr double kMinDepth = 1e-9;      // depth reported for a collision without a depth
+constexpr double kGjkTolerance = 1e-9;  // GJK termination (FCL's default 1e-6 is coarse)
+constexpr int kMaxContacts = 256;       // contacts gathered to estimate a mesh penetration depth
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+void* tagOf(BodyId id) { return reinterpret_cast<void*>(static_cast<std::intptr_t>(id)); }
+BodyId bodyOf(const Object* o) {
+  return static_cast<BodyId>(reinterpret_cast<std::intptr_t>(o->getUserData()));
+}
+
+std::pair<BodyId, BodyId> ordered(BodyId a, BodyId b) { return {std::min(a, b), std::max(a, b)}; }
+
+bool isBvh(const Object* o) { return o->getObjectType() == fcl::OT_BVH; }
+
+struct PairDistance {
+  double d = std::numeric_limits<double>::infinity();
+  Vector3d p1 = Vector3d::Zero(), p2 = Vector3d::Zero();
+};
+
+const fcl::Sphered* asSphere(const Object* o) {
+  return o->getObjectType() == fcl::OT_GEOM && o->getNodeType() == fcl::GEOM_SPHERE
+             ? static_cast<const fcl::Sphered*>(o->collisionGeometry().get())
+             : nullptr;
+}
+
+// Minus the deepest contact of a collision query, or false when the objects do not collide.
+// FCL's depths are taken by magnitude: its sphere-triangle test reports them negative.
+// Witnesses: for meshes both at the contact position; for primitives the deepest points along
+// the contact normal n (from o1 to o2): a sphere's is c + r n (or c - r n), otherwise FCL's
+// contact position is the middle of the penetration segment (box, cylinder, convex).
+bool contactPenetration(const Object* o1, const Object* o2, PairDistance* out) {
+  fcl::CollisionRequestd request;
+  request.enable_contact = true;
+  request.num_max_contacts = kMaxContacts;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(o1, o2, request, result);
+  if (!result.isCollision()) return false;
+  double depth = 0.0;
+  Vector3d pos = 0.5 * (o1->getTranslation() + o2->getTranslation());
+  Vector3d normal = Vector3d::Zero();
+  for (size_t i = 0; i < result.numContacts(); ++i) {
+    const fcl::Contactd& c = result.getContact(i);
+    const double di = std::abs(c.penetration_depth);
+    if (i == 0 || di > depth) {
+      depth = di;
+      pos = c.pos;
+      normal = c.normal;
+    }
+  }
+  // Colliding is negative even when FCL has no depth (coplanar triangles report 0).
+  out->d = -std::max(depth, kMinDepth);
+  out->p1 = out->p2 = pos;
+  if (isBvh(o1) || isBvh(o2) || !(normal.norm() > 0.5)) return true;
+  normal.normalize();
+  if (const fcl::Sphered* s1 = asSphere(o1)) {
+    out->p1 = o1->getTranslation() + s1->radius * normal;
+    out->p2 = out->p1 - depth * normal;
+  } else if (const fcl::Sphered* s2 = asSphere(o2)) {
+    out->p2 = o2->getTranslation() - s2->radius * normal;
+    out->p1 = out->p2 + depth * normal;
+  } else {
+    out->p1 = pos + 0.5 * depth * normal;
+    out->p2 = pos - 0.5 * depth * normal;
+  }
+  return true;
+}
+
+// Unsigned fcl::distance (negative or meaningless when the objects overlap); false when FCL threw.
+bool fclDistance(const Object* o1, const Object* o2, PairDistance* out,
+                 fcl::DistanceResultd* raw = nullptr) {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = true;
+  request.enable_signed_distance = false;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = kGjkTolerance;
+  fcl::DistanceResultd result;
+  try {
+    fcl::distance(o1, o2, request, result);
+  } catch (const std::exception&) {
+    return false;
+  }
+  out->d = result.min_distance;
+  out->p1 = result.nearest_points[0];
+  out->p2 = result.nearest_points[1];
+  if (raw) *raw = result;
+  return true;
+}
+
+// Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
+Vector3d closestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
+                           const Vector3d& c) {
+  const Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Distance between a mesh (first) and anything. FCL's BVH distance is unsigned, and when a sphere
+// intersects a triangle it leaves that triangle's distance uninitialized, so collisions are
+// settled first with a collision query; the distance query then only sees separated objects.
+PairDistance meshDistance(const Object* mesh, const Object* other) {
+  PairDistance out;
+  if (contactPenetration(mesh, other, &out)) return out;
+  fcl::DistanceResultd raw;
+  if (!fclDistance(mesh, other, &out, &raw)) {
+    out.d = 0.0;  // not colliding, distance unknown: say touching
+    out.p1 = out.p2 = 0.5 * (mesh->getTranslation() + other->getTranslation());
+    return out;
+  }
+  out.d = std::max(out.d, 0.0);
+  // FCL 0.7 reports sphere-mesh witnesses in the two local frames; rebuild them in the world
+  // from the nearest triangle (raw.b1, the mesh being first).
+  if (other->getObjectType() == fcl::OT_GEOM && other->getNodeType() == fcl::GEOM_SPHERE &&
+      raw.b1 >= 0) {
+    const auto& bvh = static_cast<const Bvh&>(*mesh->collisionGeometry());
+    const fcl::Triangle& t = bvh.tri_indices[raw.b1];
+    const Isometry3d& X_WM = mesh->getTransform();
+    const Vector3d c = other->getTranslation();
+    const Vector3d q = X_WM * closestOnTriangle(X_WM.inverse() * c, bvh.vertices[t[0]],
+                                                bvh.vertices[t[1]], bvh.vertices[t[2]]);
+    const double r = static_cast<const fcl::Sphered&>(*other->collisionGeometry()).radius;
+    const Vector3d n = (q - c).norm() > 0 ? Vector3d((q - c).normalized()) : Vector3d::UnitX();
+    out.p1 = q;
+    out.p2 = c + r * n;
+  }
+  return out;
+}
+
+PairDistance pairDistance(const Object* o1, const Object* o2) {
+  if (isBvh(o1)) return meshDistance(o1, o2);
+  if (isBvh(o2)) {  // FCL does not swap its answer back for (shape, mesh): keep the mesh first
+    PairDistance r = meshDistance(o2, o1);
+    std::swap(r.p1, r.p2);
+    return r;
+  }
+  // Primitives and convex parts: GJK distance when apart; when they overlap, the deepest
+  // contact of a collision query (closed forms for box-box, sphere-box and sphere-sphere, MPR
+  // otherwise). FCL's signed distance (libccd EPA) is not used: the Debian build keeps its
+  // assertions and aborts the process on some box-box configurations.
+  PairDistance out;
+  const bool ok = fclDistance(o1, o2, &out);
+  if (ok && out.d > kTouch) return out;
+  if (contactPenetration(o1, o2, &out)) return out;
+  if (!ok) out.p1 = out.p2 = 0.5 * (o1->getTranslation() + o2->getTranslation());
+  out.d = ok ? std::max(out.d, 0.0) : 0.0;  // touching
+  return out;
+}
+
+bool collides(const Object* o1, const Object* o2) {
+  if (!o1->getAABB().overlap(o2->getAABB())) return false;
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(o1, o2, request, result);
+  return result.isCollision();
+}
+
+double cross2(const Vector2d& a, const Vector2d& b, const Vector2d& c) {
+  const Vector2d u = b - a, v = c - b;
+  return u.x() * v.y() - u.y() * v.x();
+}
+
+// Convex parts of a simple polygon, each as counter-clockwise indices into `polygon`.
+std::vector<std::vector<int>> convexParts(const std::vector<Vector2d>& polygon) {
+  const int n = static_cast<int>(polygon.size());
+  const bool ccw = signedArea(polygon) > 0.0;
+  std::vector<std::array<int, 3>> tris = triangulatePolygon(polygon);  // throws if degenerate
+  double extent = 0.0;
+  for (const Vector2d& p : polygon) extent = std::max(extent, (p - polygon[0]).norm());
+  const double eps = 1e-12 * extent * extent;
+  auto convex = [&](const std::vector<int>& poly) {
+    const size_t m = poly.size();
+    for (size_t i = 0; i < m; ++i)
+      if (cross2(polygon[poly[i]], polygon[poly[(i + 1) % m]], polygon[poly[(i + 2) % m]]) < -eps)
+        return false;
+    return true;
+  };
+  std::vector<int> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  if (!ccw) std::reverse(all.begin(), all.end());
+  if (convex(all)) return {all};
+
+  std::vector<std::vector<int>> parts;
+  for (auto t : tris) {
+    if (!ccw) std::swap(t[1], t[2]);
+    parts.push_back({t[0], t[1], t[2]});
+  }
+  // Hertel-Mehlhorn: remove diagonals while the union of the two sides stays convex.
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (size_t i = 0; i < parts.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < parts.size() && !merged; ++j) {
+        const std::vector<int>&P = parts[i], &Q = parts[j];
+        // Shared edge: u -> v in P and v -> u in Q.
+        for (size_t k = 0; k < P.size() && !merged; ++k) {
+          const int u = P[k], v = P[(k + 1) % P.size()];
+          auto qv = std::find(Q.begin(), Q.end(), v);
+          if (qv == Q.end()) continue;
+          const size_t l = static_cast<size_t>(qv - Q.begin());
+          if (Q[(l + 1) % Q.size()] != u) continue;
+          std::vector<int> joined;
+          for (size_t s = 0; s < P.size(); ++s) joined.push_back(P[(k + 1 + s) % P.size()]);
+          // joined = v ... u; then Q after u up to before v.
+          for (size_t s = 2; s < Q.size(); ++s) joined.push_back(Q[(l + s) % Q.size()]);
+          if (!convex(joined)) continue;
+          parts[i] = std::move(joined);
+          parts.erase(parts.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+        }
+      }
+    }
+  }
+  return parts;
+}
+
+// A convex polygon (counter-clockwise) extruded over z in +-h/2.
+GeometryPtr extrudedConvex(const std::vector<Vector2d>& polygon, std::vector<int> part,
+                           double height) {
+  // Drop repeated and collinear vertices: they would make degenerate side faces.
+  double extent = 0.0;
+  for (int i : part) extent = std::max(extent, (polygon[i] - polygon[part[0]]).norm());
+  for (size_t k = 0; part.size() > 3 && k < part.size();) {
+    const size_t m = part.size();
+    if (std::abs(cross2(polygon[part[(k + m - 1) % m]], polygon[part[k]],
+                        polygon[part[(k + 1) % m]])) <= 1e-12 * extent * extent)
+      part.erase(part.begin() + static_cast<std::ptrdiff_t>(k));
+    else
+      ++k;
+  }
+  const int m = static_cast<int>(part.size());
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  for (int i : part) {
+    vertices->emplace_back(polygon[i].x(), polygon[i].y(), -0.5 * height);  // 2k: bottom
+    vertices->emplace_back(polygon[i].x(), polygon[i].y(), 0.5 * height);   // 2k+1: top
+  }
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->push_back(m);  // bottom, seen from below: clockwise from above
+  for (int k = m - 1; k >= 0; --k) faces->push_back(2 * k);
+  faces->push_back(m);  // top
+  for (int k = 0; k < m; ++k) faces->push_back(2 * k + 1);
+  for (int k = 0; k < m; ++k) {  // sides, outward
+    const int k1 = (k + 1) % m;
+    faces->insert(faces->end(), {4, 2 * k, 2 * k1, 2 * k1 + 1, 2 * k + 1});
+  }
+  return std::make_shared<fcl::Convexd>(vertices, m + 2, faces);
+}
+
+GeometryPtr makeBvh(const TriangleMesh& mesh) {
+  auto bvh = std::make_shared<Bvh>();
+  std::vector<fcl::Vector3d> vertices(mesh.vertices_m.begin(), mesh.vertices_m.end());
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  bvh->addSubModel(vertices, triangles);
+  bvh->endModel();
+  return bvh;
+}
+
+struct Body {
+  std::string name;
+  BodyKind kind = BodyKind::Static;
+  std::vector<Geometry> geometries;
+  Isometry3d X_WB = Isometry3d::Identity();
+  bool enabled = true;
+  RobotId robot = -1;  // RobotLink bodies
+  int link = -1;
+  RobotId holder_robot = -1;  // attached movable bodies
+  int holder_link = -1;
+  Isometry3d X_LB = Isometry3d::Identity();
+  std::vector<std::unique_ptr<Object>> objects;
+  std::vector<Isometry3d> X_BO;  // pose of each object in the body frame
+};
+
+struct Robot {
+  std::unique_ptr<RobotModel> model;  // stable address for robotModel()
+  Eigen::VectorXd q;
+  std::vector<Isometry3d> X_WL;
+  std::vector<BodyId> bodies;
+  std::set<std::pair<int, int>> disabled_links;
+  std::vector<int> rigid_group;  // links joined by fixed joints share a group
+};
+
+}  // namespace
+
+struct CollisionScene::Impl {
+  std::vector<Body> bodies;
+  std::vector<Robot> robots;
+  std::unordered_map<std::string, BodyId> by_name;
+  std::set<std::pair<BodyId, BodyId>> allowed;  // explicit allowCollision pairs (a < b)
+  std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>>
+      bvh_cache;
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
+      std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+
+  const Body& body(BodyId id) const {
+    if (id < 0 || id >= static_cast<int>(bodies.size()))
+      throw GeometryError("CollisionScene: no body " + std::to_string(id) + " (the scene has " +
+                          std::to_string(bodies.size()) + ")");
+    return bodies[id];
+  }
+  Body& body(BodyId id) { return const_cast<Body&>(std::as_const(*this).body(id)); }
+  const Robot& robot(RobotId id) const {
+    if (id < 0 || id >= static_cast<int>(robots.size()))
+      throw GeometryError("CollisionScene: no robot " + std::to_string(id) + " (the scene has " +
+                          std::to_string(robots.size()) + ")");
+    return robots[id];
+  }
+  Robot& robot(RobotId id) { return const_cast<Robot&>(std::as_const(*this).robot(id)); }
+
+  void addPieces(Body& b, const Geometry& g) {
+    auto fail = [&](const std::string& why) {
+      throw GeometryError("CollisionScene: body '" + b.name + "': " + describe(g.shape) + ": " +
+                          why);
+    };
+    auto positive = [&](double v) { return std::isfinite(v) && v > 0.0; };
+    std::vector<GeometryPtr> pieces;
+    std::visit(
+        Overloaded{
+            [&](const Box& s) {
+              if (!positive(s.size_m.x()) || !positive(s.size_m.y()) || !positive(s.size_m.z()))
+                fail("sizes must be positive");
+              pieces.push_back(
+                  std::make_shared<fcl::Boxd>(s.size_m.x(), s.size_m.y(), s.size_m.z()));
+            },
+            [&](const Cylinder& s) {
+              if (!positive(s.radius_m) || !positive(s.length_m))
+                fail("radius and length must be positive");
+              pieces.push_back(std::make_shared<fcl::Cylinderd>(s.radius_m, s.length_m));
+            },
+            [&](const Sphere& s) {
+              if (!positive(s.radius_m)) fail("radius must be positive");
+              pieces.push_back(std::make_shared<fcl::Sphered>(s.radius_m));
+            },
+            [&](const Mesh& s) {
+              if (!s.mesh || s.mesh->triangles.empty()) fail("empty mesh");
+              const int nv = static_cast<int>(s.mesh->vertices_m.size());
+              for (const auto& t : s.mesh->triangles)
+                for (int i : t)
+                  if (i < 0 || i >= nv) fail("triangle index out of range");
+              auto& slot = bvh_cache[s.mesh.get()];
+              if (!slot.second) slot = {s.mesh, makeBvh(*s.mesh)};
+              pieces.push_back(slot.second);
+            },
+            [&](const Prism& s) {
+              if (!positive(s.height_m)) fail("height must be positive");
+              try {
+                for (const auto& part : convexParts(s.polygon_m))
+                  pieces.push_back(extrudedConvex(s.polygon_m, part, s.height_m));
+              } catch (const GeometryError& e) {
+                fail(e.what());
+              }
+            },
+        },
+        g.shape);
+    for (GeometryPtr& p : pieces) {
+      auto object = std::make_unique<Object>(p, b.X_WB * g.X_BG);
+      b.objects.push_back(std::move(object));
+      b.X_BO.push_back(g.X_BG);
+    }
+  }
+
+  // A body with its FCL objects, not yet in the scene (throws on bad geometry).
+  Body makeBody(const std::string& name, BodyKind kind, std::vector<Geometry> geometries,
+                const Isometry3d& X_WB) {
+    if (by_name.count(name))
+      throw GeometryError("CollisionScene: a body named '" + name + "' already exists");
+    Body b;
+    b.name = name;
+    b.kind = kind;
+    b.X_WB = X_WB;
+    b.geometries = std::move(geometries);
+    for (const Geometry& g : b.geometries) addPieces(b, g);
+    return b;
+  }
+
+  BodyId addBody(Body b) {
+    const BodyId id = static_cast<BodyId>(bodies.size());
+    for (auto& o : b.objects) {
+      o->setUserData(tagOf(id));
+      manager->registerObject(o.get());
+    }
+    manager->setup();
+    by_name[b.name] = id;
+    bodies.push_back(std::move(b));
+    return id;
+  }
+
+  void place(Body& b, const Isometry3d& X_WB, std::vector<Object*>& moved) {
+    b.X_WB = X_WB;
+    for (size_t i = 0; i < b.objects.size(); ++i) {
+      b.objects[i]->setTransform(X_WB * b.X_BO[i]);
+      b.objects[i]->computeAABB();
+      moved.push_back(b.objects[i].get());
+    }
+  }
+
+  bool isAllowed(BodyId ia, BodyId ib) const {
+    if (ia == ib) return true;
+    const Body &a = bodies[ia], &b = bodies[ib];
+    if (a.kind == BodyKind::Static && b.kind == BodyKind::Static) return true;
+    if (a.kind == BodyKind::RobotLink && b.kind == BodyKind::RobotLink && a.robot == b.robot &&
+        robots[a.robot].disabled_links.count(ordered(a.link, b.link)))
+      return true;
+    auto holds = [&](const Body& held, const Body& link) {
+      return held.holder_robot >= 0 && link.kind == BodyKind::RobotLink &&
+             link.robot == held.holder_robot &&
+             robots[link.robot].rigid_group[link.link] ==
+                 robots[link.robot].rigid_group[held.holder_link];
+    };
+    if (holds(a, b) || holds(b, a)) return true;
+    return allowed.count(ordered(ia, ib)) > 0;
+  }
+
+  struct CollideData {
+    const Impl* impl;
+    size_t max_pairs;
+    std::set<std::pair<BodyId, BodyId>> found;
+  };
+
+  static bool collideCallback(Object* o1, Object* o2, void* data) {
+    auto* d = static_cast<CollideData*>(data);
+    if (d->found.size() >= d->max_pairs) return true;
+    const BodyId a = bodyOf(o1), b = bodyOf(o2);
+    if (a == b) return false;
+    const auto key = ordered(a, b);
+    if (d->found.count(key)) return false;
+    if (!d->impl->bodies[a].enabled || !d->impl->bodies[b].enabled) return false;
+    if (d->impl->isAllowed(a, b)) return false;
+    fcl::CollisionRequestd request;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::CollisionResultd result;
+    fcl::collide(o1, o2, request, result);
+    if (result.isCollision()) d->found.insert(key);
+    return d->found.size() >= d->max_pairs;
+  }
+
+  static std::vector<CollisionPair> toPairs(const std::set<std::pair<BodyId, BodyId>>& found) {
+    std::vector<CollisionPair> pairs;
+    pairs.reserve(found.size());
+    for (const auto& [a, b] : found) pairs.push_back({a, b});
+    return pairs;
+  }
+
+  // Lower bound of the distance between two bodies from their objects' AABBs.
+  static double aabbDistance(const Body& a, const Body& b) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& oa : a.objects)
+      for (const auto& ob : b.objects) best = std::min(best, oa->getAABB().distance(ob->getAABB()));
+    return best;
+  }
+
+  // Signed distance between two bodies (minimum over their object pairs), nothing checked.
+  // Object pairs whose AABBs are farther apart than the best distance so far are skipped.
+  DistanceResult bodyDistance(BodyId ia, BodyId ib, double bound) const {
+    const Body &a = bodies[ia], &b = bodies[ib];
+    DistanceResult r;
+    r.a = ia;
+    r.b = ib;
+    std::vector<std::tuple<double, const Object*, const Object*>> pairs;
+    for (const auto& oa : a.objects)
+      for (const auto& ob : b.objects)
+        pairs.emplace_back(oa->getAABB().distance(ob->getAABB()), oa.get(), ob.get());
+    std::sort(pairs.begin(), pairs.end(),
+              [](const auto& x, const auto& y) { return std::get<0>(x) < std::get<0>(y); });
+    double best = bound;
+    for (const auto& [lower, oa, ob] : pairs) {
+      // AABB distance is 0 when they overlap, so a negative best never prunes overlapping ones.
+      if (lower > 0.0 && lower >= best) break;
+      const PairDistance pd = pairDistance(oa, ob);
+      if (pd.d < r.distance_m) {
+        r.distance_m = pd.d;
+        r.p_W_a = pd.p1;
+        r.p_W_b = pd.p2;
+        best = std::min(best, pd.d);
+      }
+    }
+    return r;
+  }
+};
+
+CollisionScene::CollisionScene() : impl_(std::make_unique<Impl>()) {}
+CollisionScene::~CollisionScene() = default;
+CollisionScene::CollisionScene(CollisionScene&&) noexcept = default;
+CollisionScene& CollisionScene::operator=(CollisionScene&&) noexcept = default;
+
+BodyId CollisionScene::addBody(const std::string& name, BodyKind kind,
+                               std::vector<Geometry> geometries, const Isometry3d& X_WB) {
+  if (kind == BodyKind::RobotLink)
+    throw GeometryError("CollisionScene::addBody('" + name +
+                        "'): robot links are added with addRobot");
+  return impl_->addBody(impl_->makeBody(name, kind, std::move(geometries), X_WB));
+}
+
+RobotId CollisionScene::addRobot(const RobotModel& model, const std::string& name) {
+  Impl& s = *impl_;
+  const std::string& prefix = name.empty() ? model.name() : name;
+  const auto& links = model.links();
+  Robot r;
+  r.model = std::make_unique<RobotModel>(model);
+  r.q = model.neutralConfiguration();
+  r.X_WL = model.forwardKinematics(r.q);
+  for (const auto& [i, j] : model.disabledCollisionPairs()) r.disabled_links.insert(ordered(i, j));
+  // Rigid groups: union-find over fixed joints.
+  std::vector<int> parent(links.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Joint& j : model.joints())
+    if (j.type == JointType::Fixed && j.parent_link >= 0 && j.child_link >= 0)
+      parent[find(j.child_link)] = find(j.parent_link);
+  r.rigid_group.resize(links.size());
+  for (size_t i = 0; i < links.size(); ++i) r.rigid_group[i] = find(static_cast<int>(i));
+
+  // Every link body is built before any is added, so a bad link leaves the scene unchanged.
+  const RobotId id = static_cast<RobotId>(s.robots.size());
+  std::vector<Body> link_bodies;
+  for (size_t i = 0; i < links.size(); ++i) {
+    if (links[i].collision.empty()) continue;
+    link_bodies.push_back(s.makeBody(prefix + "/" + links[i].name, BodyKind::RobotLink,
+                                     links[i].collision, r.X_WL[i]));
+    link_bodies.back().robot = id;
+    link_bodies.back().link = static_cast<int>(i);
+  }
+  for (Body& b : link_bodies) r.bodies.push_back(s.addBody(std::move(b)));
+  s.robots.push_back(std::move(r));
+  return id;
+}
+
+int CollisionScene::numBodies() const { return static_cast<int>(impl_->bodies.size()); }
+const std::string& CollisionScene::bodyName(BodyId body) const { return impl_->body(body).name; }
+BodyKind CollisionScene::bodyKind(BodyId body) const { return impl_->body(body).kind; }
+BodyId CollisionScene::findBody(const std::string& name) const {
+  auto it = impl_->by_name.find(name);
+  return it == impl_->by_name.end() ? -1 : it->second;
+}
+const Isometry3d& CollisionScene::bodyPose(BodyId body) const { return impl_->body(body).X_WB; }
+Aabb CollisionScene::bodyBounds(BodyId body) const {
+  const Body& b = impl_->body(body);
+  return boundsOf(b.geometries, b.X_WB);
+}
+RobotId CollisionScene::robotOf(BodyId body) const { return impl_->body(body).robot; }
+int CollisionScene::linkOf(BodyId body) const { return impl_->body(body).link; }
+const std::vector<BodyId>& CollisionScene::robotBodies(RobotId robot) const {
+  return impl_->robot(robot).bodies;
+}
+const RobotModel& CollisionScene::robotModel(RobotId robot) const {
+  return *impl_->robot(robot).model;
+}
+
+void CollisionScene::setBodyPose(BodyId body, const Isometry3d& X_WB) {
+  Body& b = impl_->body(body);
+  if (b.kind == BodyKind::RobotLink)
+    throw GeometryError("CollisionScene::setBodyPose: '" + b.name +
+                        "' is a robot link; move it with setRobotConfiguration");
+  // An attached body keeps following its link, from this new pose relative to it.
+  if (b.holder_robot >= 0)
+    b.X_LB = impl_->robots[b.holder_robot].X_WL[b.holder_link].inverse() * X_WB;
+  std::vector<Object*> moved;
+  impl_->place(b, X_WB, moved);
+  impl_->manager->update(moved);
+}
+
+void CollisionScene::setRobotConfiguration(RobotId robot, const Eigen::VectorXd& q) {
+  Robot& r = impl_->robot(robot);
+  if (q.size() != r.model->numDofs())
+    throw GeometryError("CollisionScene::setRobotConfiguration: robot '" + r.model->name() +
+                        "' has " + std::to_string(r.model->numDofs()) +
+                        " degrees of freedom, got a configuration of size " +
+                        std::to_string(q.size()));
+  r.X_WL = r.model->forwardKinematics(q);
+  r.q = q;
+  std::vector<Object*> moved;
+  for (BodyId b : r.bodies) {
+    Body& body = impl_->bodies[b];
+    impl_->place(body, r.X_WL[body.link], moved);
+  }
+  for (Body& body : impl_->bodies)
+    if (body.holder_robot == robot) impl_->place(body, r.X_WL[body.holder_link] * body.X_LB, moved);
+  impl_->manager->update(moved);
+}
+
+const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
+  return impl_->robot(robot).q;
+}
+
+void CollisionScene::setEnabled(BodyId body, bool enabled) { impl_->body(body).enabled = enabled; }
+bool CollisionScene::isEnabled(BodyId body) const { return impl_->body(body).enabled; }
+
+void CollisionScene::attach(BodyId body, RobotId robot, int link) {
+  Body& b = impl_->body(body);
+  const Robot& r = impl_->robot(robot);
+  if (b.kind != BodyKind::Movable)
+    throw GeometryError("CollisionScene::attach: '" + b.name + "' is " +
+                        (b.kind == BodyKind::Static ? "static" : "a robot link") +
+                        "; only movable bodies can be attached");
+  if (link < 0 || link >= static_cast<int>(r.model->links().size()))
+    throw GeometryError("CollisionScene::attach: robot '" + r.model->name() + "' has no link " +
+                        std::to_string(link));
+  b.holder_robot = robot;
+  b.holder_link = link;
+  b.X_LB = r.X_WL[link].inverse() * b.X_WB;
+}
+
+void CollisionScene::detach(BodyId body) {
+  Body& b = impl_->body(body);
+  b.holder_robot = -1;
+  b.holder_link = -1;
+  b.X_LB = Isometry3d::Identity();
+}
+
+bool CollisionScene::isAttached(BodyId body) const { return impl_->body(body).holder_robot >= 0; }
+
+void CollisionScene::allowCollision(BodyId a, BodyId b, bool allowed) {
+  impl_->body(a);
+  impl_->body(b);
+  if (allowed)
+    impl_->allowed.insert(ordered(a, b));
+  else
+    impl_->allowed.erase(ordered(a, b));
+}
+
+bool CollisionScene::isCollisionAllowed(BodyId a, BodyId b) const {
+  impl_->body(a);
+  impl_->body(b);
+  return impl_->isAllowed(a, b);
+}
+
+std::vector<CollisionPair> CollisionScene::findCollisions(size_t max_pairs) const {
+  if (max_pairs == 0) return {};
+  Impl::CollideData data{impl_.get(), max_pairs, {}};
+  impl_->manager->collide(&data, &Impl::collideCallback);
+  return Impl::toPairs(data.found);
+}
+
+bool CollisionScene::inCollision() const { return !findCollisions(1).empty(); }
+
+std::vector<CollisionPair> CollisionScene::findCollisions(BodyId body) const {
+  const Body& b = impl_->body(body);
+  if (!b.enabled) return {};
+  Impl::CollideData data{impl_.get(), std::numeric_limits<size_t>::max(), {}};
+  for (const auto& o : b.objects) impl_->manager->collide(o.get(), &data, &Impl::collideCallback);
+  return Impl::toPairs(data.found);
+}
+
+bool CollisionScene::inCollision(BodyId a, BodyId b) const {
+  const Body &ba = impl_->body(a), &bb = impl_->body(b);
+  if (a == b || !ba.enabled || !bb.enabled) return false;
+  for (const auto& oa : ba.objects)
+    for (const auto& ob : bb.objects)
+      if (collides(oa.get(), ob.get())) return true;
+  return false;
+}
+
+DistanceResult CollisionScene::distance(BodyId a, BodyId b) const {
+  const Body &ba = impl_->body(a), &bb = impl_->body(b);
+  if (a == b) throw GeometryError("CollisionScene::distance: body '" + ba.name + "' with itself");
+  if (!ba.enabled || !bb.enabled) {
+    DistanceResult r;
+    r.a = a;
+    r.b = b;
+    return r;
+  }
+  return impl_->bodyDistance(a, b, std::numeric_limits<double>::infinity());
+}
+
+DistanceResult CollisionScene::minDistance(BodyId body) const {
+  const Body& b = impl_->body(body);
+  DistanceResult best;
+  best.a = body;
+  if (!b.enabled) return best;
+  // Candidates nearest first by AABB distance (a lower bound); stop when it exceeds the best.
+  std::vector<std::pair<double, BodyId>> candidates;
+  for (BodyId other = 0; other < numBodies(); ++other) {
+    if (other == body || !impl_->bodies[other].enabled || impl_->isAllowed(body, other)) continue;
+    if (impl_->bodies[other].objects.empty()) continue;
+    candidates.emplace_back(Impl::aabbDistance(b, impl_->bodies[other]), other);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  for (const auto& [lower, other] : candidates) {
+    if (lower > 0.0 && lower >= best.distance_m) break;
+    DistanceResult d = impl_->bodyDistance(body, other, best.distance_m);
+    if (d.distance_m < best.distance_m) best = d;
+  }
+  return best;
+}
+
+}  // namespace weave::geometry

@@ -17,7 +17,7 @@ ProblemScene buildScene(const Problem& problem) {
     ps.object_bodies.push_back(
         s.addBody(o.name, BodyKind::Movable, {{o.shape, Isometry3d::Identity()}}, o.X_WO_initial));
   for (const Robot& r : problem.robots) {
-    const geometry::RobotId id = s.addRobot(*r.model);
+    const geometry::RobotId id = s.addRobot(*r.model, r.name);
     s.setRobotConfiguration(id, r.q_start);
     for (const auto& [a, b] : r.allowed_collisions) {
       const geometry::BodyId ba = s.findBody(a), bb = s.findBody(b);

@@ -57,9 +57,9 @@ class CollisionScene {
 
   BodyId addBody(const std::string& name, BodyKind kind, std::vector<Geometry> geometries,
                  const Isometry3d& X_WB = Isometry3d::Identity());
-  // Adds one RobotLink body per link that has collision geometry, named "robot/link", placed at
-  // the model's neutral configuration.
-  RobotId addRobot(const RobotModel& model);
+  // Adds one RobotLink body per link that has collision geometry, named "name/link" (name
+  // defaults to the model's), placed at the model's neutral configuration.
+  RobotId addRobot(const RobotModel& model, const std::string& name = "");
 
   int numBodies() const;
   const std::string& bodyName(BodyId body) const;
