@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(WEAVE_BUILD_TESTS "Build the tests" ON)
+option(WEAVE_BUILD_BENCH "Build the benchmarks" ON)
 option(WEAVE_WERROR "Treat warnings as errors" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -22,7 +23,12 @@ include(WeaveDependencies)
 include(WeaveLibrary)
 
 add_subdirectory(geometry)
+add_subdirectory(placement_graph)
+add_subdirectory(encoder)
 add_subdirectory(solver)
+if(WEAVE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(WEAVE_BUILD_TESTS)
   enable_testing()

@@ -7,6 +7,15 @@ find_package(yaml-cpp 0.6 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(CLI11 2.0 REQUIRED)
 find_package(assimp REQUIRED)
+# OMPL's config gives only variables (its libraries need libboost-filesystem-dev); not ompl.pc.
+find_package(ompl REQUIRED)
+if(NOT TARGET weave::ompl)
+  add_library(weave::ompl INTERFACE IMPORTED)
+  # Imported targets' include directories are SYSTEM: OMPL's headers do not warn under -Wextra.
+  set_target_properties(weave::ompl PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${OMPL_LIBRARIES}")
+endif()
 
 if(WEAVE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -6,8 +6,9 @@ weave_add_library(weave_geometry
     src/mesh_loader.cpp
     src/robot_model.cpp
     src/collision_scene.cpp
+    src/planar_motion.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp)
+  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl)
 
 # The problem description (world, objects, robots, goals), its loader and validation.
 weave_add_library(weave_problem

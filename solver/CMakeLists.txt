@@ -1,5 +1,17 @@
-# The weave program. CLI11 is slow to compile: it stays in weave_main.cpp alone.
-add_executable(weave cli/weave_main.cpp cli/check_command.cpp)
+# The solver library (refinement loop, plan output, validation, pictures) and the weave program.
+weave_add_library(weave_solver
+  SOURCES
+    src/solver.cpp
+    src/refinement_loop.cpp
+    src/plan_io.cpp
+    src/validate.cpp
+    src/svg.cpp
+  PUBLIC_DEPS weave_encoder weave_placement_graph weave_problem
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# CLI11 is slow to compile: it stays in weave_main.cpp alone.
+add_executable(weave cli/weave_main.cpp cli/check_command.cpp cli/solve_command.cpp)
 target_include_directories(weave PRIVATE cli)
-target_link_libraries(weave PRIVATE weave_problem CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(weave PRIVATE weave_solver weave_problem CLI11::CLI11 nlohmann_json::nlohmann_json
+                      console_bridge::console_bridge)
 target_compile_definitions(weave PRIVATE WEAVE_VERSION="${PROJECT_VERSION}")

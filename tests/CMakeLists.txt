@@ -51,3 +51,11 @@ add_test(NAME cli.help COMMAND $<TARGET_FILE:weave> --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "check")
 add_test(NAME cli.unknown_option COMMAND $<TARGET_FILE:weave> check --frobnicate x.yaml)
 set_tests_properties(cli.unknown_option PROPERTIES WILL_FAIL ON)
+
+weave_add_test(encoder_tests
+  SOURCES
+    encoder/z3_backend_test.cpp
+    encoder/encoder_test.cpp
+  DEPS weave_encoder)
+
+weave_add_test(planar_motion_tests SOURCES geometry/planar_motion_test.cpp DEPS weave_geometry)

@@ -1,6 +1,7 @@
 #include "weave/problem/problem.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace weave {
 
@@ -43,6 +44,33 @@ std::vector<Vector2d> Container::innerPolygon_W() const {
 }
 
 double Container::innerBottomZ_m() const { return X_WC.translation().z() + wall_thickness_m; }
+
+bool pointInPolygon(const Vector2d& p, const std::vector<Vector2d>& polygon) {
+  bool inside = false;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Vector2d& a = polygon[i];
+    const Vector2d& b = polygon[j];
+    // On an edge counts as inside.
+    const Vector2d ab = b - a, ap = p - a;
+    const double cross = ab.x() * ap.y() - ab.y() * ap.x();
+    if (std::abs(cross) < 1e-12 && ap.dot(ab) >= -1e-12 && ap.dot(ab) <= ab.squaredNorm() + 1e-12) return true;
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+bool objectIn(const Problem& problem, const Object& object, const Isometry3d& X_WO, const std::string& target) {
+  constexpr double kRestTolerance_m = 0.01;
+  const double bottom_z = geometry::boundsOf(object.shape, X_WO).min_m.z();
+  const Vector2d center = X_WO.translation().head<2>();
+  if (const Region* r = problem.findRegion(target))
+    return pointInPolygon(center, r->polygon_W_m) && std::abs(bottom_z - r->z_m) <= kRestTolerance_m;
+  if (const Container* c = problem.findContainer(target))
+    return pointInPolygon(center, c->innerPolygon_W()) && std::abs(bottom_z - c->innerBottomZ_m()) <= kRestTolerance_m;
+  return false;
+}
 
 namespace {
 template <class T>

@@ -433,7 +433,8 @@ class Loader {
 
   void readRobot(const YAML::Node& n, Problem& p) {
     const Reader& r = reader_;
-    r.checkKeys(n, "robot", {"name", "footprint", "height", "urdf", "base", "base_pose", "start", "hands", "allowed_collisions"},
+    r.checkKeys(n, "robot", {"name", "footprint", "height", "urdf", "base", "base_pose", "start", "hands", "reach", "carry_height",
+                 "allowed_collisions"},
                 {"name", "start"});
     Robot rb;
     rb.name = newName(n["name"], "robot");
@@ -481,6 +482,8 @@ class Loader {
       rb.hands = r.integer(n["hands"], what + " hands");
       if (rb.hands < 1 || rb.hands > 8) r.fail(n["hands"], what + " hands must be in 1..8");
     }
+    if (n["reach"]) rb.reach_m = r.positive(n["reach"], what + " reach");
+    if (n["carry_height"]) rb.carry_height_m = r.positive(n["carry_height"], what + " carry_height");
     forEach(n["allowed_collisions"], what + " allowed_collisions", [&](const YAML::Node& pair) {
       if (!pair.IsSequence() || pair.size() != 2) r.fail(pair, what + " allowed collision must be [link_a, link_b]");
       std::string body[2];

@@ -1,24 +1,48 @@
-// The weave program: `weave check FILE` (and, as they land, solve / validate).
+// The weave program: check, solve and validate problems. Exit codes: exit_codes.h.
 #include <CLI/CLI.hpp>
+#include <console_bridge/console.h>
 #include <exception>
 #include <iostream>
 
 #include "check_command.h"
 #include "exit_codes.h"
+#include "solve_command.h"
 
 int main(int argc, char** argv) {
   using namespace weave::cli;
+  // urdfdom reports through console_bridge on stderr; weave reports each error once itself.
+  console_bridge::noOutputHandler();
+
   CLI::App app{"weave: integrated task and motion planning"};
   app.set_version_flag("--version", std::string("weave ") + WEAVE_VERSION);
   app.require_subcommand(1);
   bool quiet = false, verbose = false;
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
-  app.add_flag("-v,--verbose", verbose, "Print more detail");
+  app.add_flag("-v,--verbose", verbose, "Print more detail (solve: progress on stderr)");
 
   CheckOptions check;
   CLI::App* check_cmd = app.add_subcommand("check", "Load and validate a problem file, print a summary");
   check_cmd->add_option("problem", check.problem_file, "Problem file (YAML or JSON)")->required();
   check_cmd->add_flag("--json", check.json, "Print the summary as JSON");
+
+  SolveCommandOptions solve;
+  CLI::App* solve_cmd = app.add_subcommand("solve", "Find a plan, validate it, print it and write plan.json");
+  solve_cmd->add_option("problem", solve.problem_file, "Problem file (YAML or JSON)")->required();
+  solve_cmd->add_option("-o,--output", solve.plan_out, "Write the plan as JSON to this file");
+  solve_cmd->add_option("--svg", solve.svg_out, "Write a top-down picture of the scene and the plan");
+  solve_cmd->add_option("--seed", solve.seed, "Seed of every random choice")->capture_default_str();
+  solve_cmd->add_option("--time-limit", solve.time_limit_s, "Seconds before giving up")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  solve_cmd->add_option("--max-horizon", solve.max_horizon, "Most steps (object moves) in a plan")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  solve_cmd->add_flag("--json", solve.json, "Print the outcome, plan and statistics as JSON");
+
+  ValidateCommandOptions validate;
+  CLI::App* validate_cmd = app.add_subcommand("validate", "Replay a plan on a problem and check every action");
+  validate_cmd->add_option("problem", validate.problem_file, "Problem file")->required();
+  validate_cmd->add_option("plan", validate.plan_file, "plan.json")->required();
 
   try {
     app.parse(argc, argv);
@@ -31,6 +55,14 @@ int main(int argc, char** argv) {
     if (*check_cmd) {
       check.verbosity = verbosity;
       return runCheck(check, std::cout, std::cerr);
+    }
+    if (*solve_cmd) {
+      solve.verbosity = verbosity;
+      return runSolve(solve, std::cout, std::cerr);
+    }
+    if (*validate_cmd) {
+      validate.verbosity = verbosity;
+      return runValidate(validate, std::cout, std::cerr);
     }
   } catch (const std::exception& e) {
     std::cerr << "weave: internal error: " << e.what() << "\n";

@@ -110,7 +110,11 @@ struct Robot {
   std::string urdf_path;  // resolved, for Urdf robots
   std::shared_ptr<const geometry::RobotModel> model;
   Eigen::VectorXd q_start;  // in model->dofNames() order
-  int hands = 2;             // how many objects-hands it can hold with
+  int hands = 2;             // how many hands it holds objects with
+  // Planar manipulation: how far beyond the footprint's edge the robot reaches to pick or place
+  // (to the near face of the object), and the height of a carried object's bottom face.
+  double reach_m = 0.3;
+  double carry_height_m = 0.25;
   // Body pairs never checked: "robot/link" names, or obstacle, container and object names.
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
   SourceLocation where;
@@ -149,6 +153,14 @@ struct Problem {
   const Container* findContainer(const std::string& name) const;
   const Obstacle* findObstacle(const std::string& name) const;
 };
+
+// Is `p` inside the simple polygon (boundary included)?
+bool pointInPolygon(const Vector2d& p, const std::vector<Vector2d>& polygon);
+
+// The goal relation "object in target": the object's center lies over the region's polygon (or
+// the container's inner area) and its lowest point rests at the region's height (or on the
+// container's inner bottom) within 1 cm. `target` names a region or container.
+bool objectIn(const Problem& problem, const Object& object, const Isometry3d& X_WO, const std::string& target);
 
 // Reads and validates a problem file (YAML, or JSON). Throws ProblemError for any bad input:
 // syntax, unknown keys, wrong types, missing or unreadable files, duplicate or unknown names,

@@ -1,0 +1,91 @@
+// Tidy-up scaling benchmark (issue 3): for N = 1..max_n objects, the median over several seeds of
+// total time, SMT time, motion-planning time, plan length and learned constraints, for the
+// default encoding and for the encoding without counting bounds.
+//
+//   build/bench/tidyup_bench [--max-n 20] [--seeds 5] [--time-limit 60] [--variants default,nocount]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tidyup_world.h"
+#include "weave/solver/solver.h"
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Row {
+  std::vector<double> total, smt, mp, actions, steps, learned, candidates;
+  int solved = 0, runs = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int max_n = 20, seeds = 5, min_n = 1;
+  double time_limit = 60.0;
+  std::string variants = "default,nocount";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--max-n") max_n = std::atoi(argv[i + 1]);
+    else if (a == "--min-n") min_n = std::atoi(argv[i + 1]);
+    else if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
+    else if (a == "--time-limit") time_limit = std::atof(argv[i + 1]);
+    else if (a == "--variants") variants = argv[i + 1];
+    else {
+      std::cerr << "unknown option " << a << "\n";
+      return 2;
+    }
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "weave_tidyup_bench";
+  std::filesystem::create_directories(dir);
+  std::printf("| variant | N | solved | total s | SMT s | motion s | steps | actions | learned | candidates |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::stringstream vs(variants);
+  std::vector<std::string> names;
+  for (std::string v; std::getline(vs, v, ',');) names.push_back(v);
+  for (int n = min_n; n <= max_n; ++n) {
+    const std::string path = (dir / ("tidyup_n" + std::to_string(n) + ".yaml")).string();
+    std::ofstream(path) << weave::bench::tidyupWorld(n);
+    const weave::Problem problem = weave::loadProblem(path);
+    for (const std::string& variant : names) {
+      Row row;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        weave::SolverOptions options;
+        options.seed = static_cast<std::uint32_t>(seed);
+        options.time_limit_s = time_limit;
+        options.max_horizon = 3 * n + 4;
+        options.encoder.counting_bounds = variant != "nocount";
+        const weave::SolveResult r = weave::solve(problem, options);
+        const weave::PlanStatistics& s = r.plan.stats;
+        ++row.runs;
+        row.total.push_back(s.total_time_s);
+        row.smt.push_back(s.smt_time_s);
+        row.mp.push_back(s.motion_time_s);
+        row.learned.push_back(s.learned_constraints);
+        row.candidates.push_back(s.candidates);
+        if (r.status == weave::SolveStatus::PlanFound) {
+          ++row.solved;
+          row.steps.push_back(s.horizon);
+          row.actions.push_back(static_cast<double>(r.plan.actions.size()));
+        }
+      }
+      std::printf("| %s | %d | %d/%d | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | %.0f |\n", variant.c_str(), n,
+                  row.solved, row.runs, median(row.total), median(row.smt), median(row.mp), median(row.steps),
+                  median(row.actions), median(row.learned), median(row.candidates));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,593 @@
+// The incremental one-hot encoding of a DiscreteTask (docs/encoding.md has the full list of
+// variables and constraints).
+//
+// State t (t = 0..k): L[o][p][t] (object o at placement p) and R[c][t] (robot at config c),
+// exactly one true per object and for the robot. Step t (t = 1..k) goes from state t-1 to state
+// t: Mv[o][t], A[a][t] (pick access), B[b][t] (place access), Pu[q][t], Go[c][t], Noop[t], with
+// exactly one of Mv / Pu / Go / Noop. T[c][t] ("the transit of step t ends at c") and the
+// transfer-side literals of motion blocks are auxiliary, created when first needed; they are only
+// implied by the action literals and appear negatively elsewhere, so they never cut a plan.
+#include <algorithm>
+#include <array>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "weave/encoder/encoder.h"
+
+namespace weave::encoder {
+namespace {
+
+// A literal that does not exist: the option it would stand for is impossible.
+constexpr Lit kNone{};
+
+bool has(Lit l) { return l.var >= 0; }
+
+std::string name(const char* kind, std::initializer_list<std::pair<char, int>> fields) {
+  std::string s = kind;
+  for (const auto& [key, value] : fields) {
+    s += '_';
+    s += key;
+    s += std::to_string(value);
+  }
+  return s;
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("DiscreteTask: " + what);
+}
+
+void validatePlaced(const DiscreteTask& task, const Placed& p, const std::string& where) {
+  require(p.object >= 0 && p.object < static_cast<int>(task.objects.size()), where + ": object out of range");
+  require(p.placement >= 0 && p.placement < task.objects[p.object].num_placements,
+          where + ": placement out of range");
+}
+
+void validateConfig(const DiscreteTask& task, int c, const std::string& where) {
+  require(c >= 0 && c < task.num_configs, where + ": configuration out of range");
+}
+
+void validateTask(const DiscreteTask& task) {
+  require(task.num_configs > 0, "num_configs must be positive");
+  validateConfig(task, task.start_config, "start_config");
+  for (std::size_t o = 0; o < task.objects.size(); ++o) {
+    const ObjectDomain& d = task.objects[o];
+    const std::string where = "object " + std::to_string(o);
+    require(d.num_placements > 0, where + ": no placements");
+    require(d.initial_placement >= 0 && d.initial_placement < d.num_placements,
+            where + ": initial placement out of range");
+    for (int p : d.goal_placements)
+      require(p >= 0 && p < d.num_placements, where + ": goal placement out of range");
+  }
+  for (std::size_t i = 0; i < task.accesses.size(); ++i) {
+    const Access& a = task.accesses[i];
+    const std::string where = "access " + std::to_string(i);
+    validatePlaced(task, {a.object, a.placement}, where);
+    validateConfig(task, a.config, where);
+  }
+  for (std::size_t i = 0; i < task.pushes.size(); ++i) {
+    const Push& q = task.pushes[i];
+    const std::string where = "push " + std::to_string(i);
+    validatePlaced(task, {q.object, q.from}, where);
+    validatePlaced(task, {q.object, q.to}, where);
+    validateConfig(task, q.config, where);
+  }
+  for (const PlacementConflict& pc : task.placement_conflicts) {
+    validatePlaced(task, pc.a, "placement conflict");
+    validatePlaced(task, pc.b, "placement conflict");
+  }
+  for (const ConfigConflict& cc : task.config_conflicts) {
+    validateConfig(task, cc.config, "config conflict");
+    validatePlaced(task, cc.placed, "config conflict");
+  }
+  for (int c : task.goal_configs) validateConfig(task, c, "goal config");
+  require(task.motion_cost.empty() ||
+              task.motion_cost.size() == static_cast<std::size_t>(task.num_configs) * task.num_configs,
+          "motion_cost must be empty or num_configs^2");
+}
+
+bool contains(const std::vector<int>& v, int x) {
+  for (int y : v)
+    if (y == x) return true;
+  return false;
+}
+
+}  // namespace
+
+struct Encoder::Impl {
+  struct State {
+    std::vector<std::vector<Lit>> loc;  // [o][p]
+    std::vector<Lit> conf;              // [c]
+  };
+  struct Step {
+    std::vector<Lit> move;          // [o]
+    std::vector<Lit> pick, place;   // [access]
+    std::vector<Lit> push;          // [push]
+    std::vector<Lit> go;            // [c]
+    Lit noop = kNone;
+    std::vector<Lit> target;        // [c], lazily
+    std::vector<Lit> act;           // [o], lazily: o is moved or pushed
+  };
+
+  Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o);
+
+  Step& step(int t) { return steps[static_cast<std::size_t>(t - 1)]; }
+  const Step& step(int t) const { return steps[static_cast<std::size_t>(t - 1)]; }
+  int horizon() const { return static_cast<int>(steps.size()); }
+
+  void encodeUpTo(int k);
+  void encodeState();
+  void encodeStep();
+  Lit target(int t, int c);
+  Lit act(int t, int o);
+  Lit transferSide(int t, int o, int grasp, int config, bool pick_side);
+  void encodeStateConflict(const ConfigConflict& cc, int t);
+  void encodeTransitConflict(const ConfigConflict& cc, int t);
+  void encodeBlock(const MotionBlock& b, int t);
+  Lit goal(int k);
+  DiscretePlan decode(int k) const;
+  int lowerBound() const;
+
+  const DiscreteTask task;
+  SmtBackend& s;
+  const EncoderOptions opt;
+
+  std::vector<bool> movable;                       // [o]
+  std::vector<std::vector<int>> accesses_of;       // [o]
+  std::vector<std::vector<int>> place_for;         // [a]: places that go with picking at a
+  std::vector<std::vector<int>> pick_for;          // [b]: picks that go with placing at b
+  std::vector<bool> usable_push;                   // [q]
+  std::vector<std::vector<int>> pushes_of;         // [o]: usable pushes
+  std::vector<std::vector<int>> picks_at_config;   // [c]
+  std::vector<std::vector<int>> pushes_at_config;  // [c]
+  std::vector<bool> misplaced;                     // [o]
+  int num_misplaced = 0;
+
+  std::vector<ConfigConflict> config_conflicts;
+  std::vector<MotionBlock> blocks;
+
+  std::vector<State> states;
+  std::vector<Step> steps;
+  std::map<int, Lit> goals;
+  std::map<std::array<int, 5>, Lit> transfer_sides;
+};
+
+Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o)
+    : task(t), s(backend), opt(o) {
+  validateTask(task);
+  const int n_obj = static_cast<int>(task.objects.size());
+  const int n_acc = static_cast<int>(task.accesses.size());
+  accesses_of.resize(n_obj);
+  for (int a = 0; a < n_acc; ++a) accesses_of[task.accesses[a].object].push_back(a);
+  place_for.resize(n_acc);
+  pick_for.resize(n_acc);
+  movable.assign(n_obj, false);
+  for (int ob = 0; ob < n_obj; ++ob) {
+    if (task.objects[ob].hands > task.robot_hands) continue;
+    for (int a : accesses_of[ob])
+      for (int b : accesses_of[ob]) {
+        const Access& x = task.accesses[a];
+        const Access& y = task.accesses[b];
+        if (x.grasp != y.grasp || x.placement == y.placement) continue;
+        place_for[a].push_back(b);
+        pick_for[b].push_back(a);
+        movable[ob] = true;
+      }
+  }
+  picks_at_config.resize(task.num_configs);
+  pushes_at_config.resize(task.num_configs);
+  for (int a = 0; a < n_acc; ++a)
+    if (!place_for[a].empty()) picks_at_config[task.accesses[a].config].push_back(a);
+  pushes_of.resize(n_obj);
+  usable_push.assign(task.pushes.size(), false);
+  for (std::size_t q = 0; q < task.pushes.size(); ++q) {
+    const Push& p = task.pushes[q];
+    if (!task.objects[p.object].clutter) continue;
+    usable_push[q] = true;
+    pushes_of[p.object].push_back(static_cast<int>(q));
+    pushes_at_config[p.config].push_back(static_cast<int>(q));
+  }
+  misplaced.assign(n_obj, false);
+  for (int ob = 0; ob < n_obj; ++ob) {
+    const ObjectDomain& d = task.objects[ob];
+    if (!d.goal_placements.empty() && !contains(d.goal_placements, d.initial_placement)) {
+      misplaced[ob] = true;
+      ++num_misplaced;
+    }
+  }
+  config_conflicts = task.config_conflicts;
+  encodeState();
+}
+
+int Encoder::Impl::lowerBound() const {
+  if (num_misplaced == 0 && !task.goal_configs.empty() && !contains(task.goal_configs, task.start_config))
+    return 1;
+  return num_misplaced;
+}
+
+void Encoder::Impl::encodeUpTo(int k) {
+  while (horizon() < k) {
+    encodeState();
+    encodeStep();
+  }
+}
+
+void Encoder::Impl::encodeState() {
+  const int t = static_cast<int>(states.size());
+  State st;
+  st.loc.resize(task.objects.size());
+  for (std::size_t o = 0; o < task.objects.size(); ++o) {
+    for (int p = 0; p < task.objects[o].num_placements; ++p)
+      st.loc[o].push_back(s.newBool(name("L", {{'o', static_cast<int>(o)}, {'p', p}, {'t', t}})));
+    s.addExactlyOne(st.loc[o]);
+  }
+  for (int c = 0; c < task.num_configs; ++c) st.conf.push_back(s.newBool(name("R", {{'c', c}, {'t', t}})));
+  s.addExactlyOne(st.conf);
+  states.push_back(std::move(st));
+  if (t == 0) {
+    for (std::size_t o = 0; o < task.objects.size(); ++o)
+      s.addClause({states[0].loc[o][task.objects[o].initial_placement]});
+    s.addClause({states[0].conf[task.start_config]});
+    return;  // the initial state is given, not checked
+  }
+  const State& cur = states.back();
+  for (const PlacementConflict& pc : task.placement_conflicts)
+    s.addClause({~cur.loc[pc.a.object][pc.a.placement], ~cur.loc[pc.b.object][pc.b.placement]});
+  for (const ConfigConflict& cc : config_conflicts) encodeStateConflict(cc, t);
+}
+
+void Encoder::Impl::encodeStep() {
+  const int t = horizon() + 1;
+  const State& prev = states[t - 1];
+  const State& cur = states[t];
+  const int n_obj = static_cast<int>(task.objects.size());
+  Step st;
+  st.move.assign(n_obj, kNone);
+  st.pick.assign(task.accesses.size(), kNone);
+  st.place.assign(task.accesses.size(), kNone);
+  st.push.assign(task.pushes.size(), kNone);
+  st.go.assign(task.num_configs, kNone);
+  st.target.assign(task.num_configs, kNone);
+  st.act.assign(n_obj, kNone);
+
+  std::vector<Lit> actions;
+  for (int o = 0; o < n_obj; ++o) {
+    if (!movable[o]) continue;
+    st.move[o] = s.newBool(name("Mv", {{'o', o}, {'t', t}}));
+    actions.push_back(st.move[o]);
+    for (int a : accesses_of[o]) {
+      if (!place_for[a].empty()) st.pick[a] = s.newBool(name("A", {{'a', a}, {'t', t}}));
+      if (!pick_for[a].empty()) st.place[a] = s.newBool(name("B", {{'a', a}, {'t', t}}));
+    }
+  }
+  for (std::size_t q = 0; q < task.pushes.size(); ++q) {
+    if (!usable_push[q]) continue;
+    st.push[q] = s.newBool(name("Pu", {{'q', static_cast<int>(q)}, {'t', t}}));
+    actions.push_back(st.push[q]);
+  }
+  for (int c = 0; c < task.num_configs; ++c) {
+    st.go[c] = s.newBool(name("Go", {{'c', c}, {'t', t}}));
+    actions.push_back(st.go[c]);
+  }
+  if (opt.allow_noop) {
+    st.noop = s.newBool(name("Noop", {{'t', t}}));
+    actions.push_back(st.noop);
+  }
+  s.addExactlyOne(actions);
+
+  // Move: pick at the current placement, place at another one with the same grasp.
+  for (int o = 0; o < n_obj; ++o) {
+    if (!movable[o]) continue;
+    std::vector<Lit> picks{~st.move[o]}, places{~st.move[o]}, amo_picks, amo_places;
+    for (int a : accesses_of[o]) {
+      const Access& acc = task.accesses[a];
+      if (has(st.pick[a])) {
+        const Lit x = st.pick[a];
+        s.addClause({~x, st.move[o]});
+        s.addClause({~x, prev.loc[o][acc.placement]});
+        std::vector<Lit> with{~x};
+        for (int b : place_for[a]) with.push_back(st.place[b]);
+        s.addClause(with);
+        picks.push_back(x);
+        amo_picks.push_back(x);
+      }
+      if (has(st.place[a])) {
+        const Lit y = st.place[a];
+        s.addClause({~y, st.move[o]});
+        s.addClause({~y, cur.loc[o][acc.placement]});
+        s.addClause({~y, ~prev.loc[o][acc.placement]});
+        s.addClause({~y, cur.conf[acc.config]});
+        std::vector<Lit> with{~y};
+        for (int a2 : pick_for[a]) with.push_back(st.pick[a2]);
+        s.addClause(with);
+        places.push_back(y);
+        amo_places.push_back(y);
+      }
+    }
+    s.addClause(picks);
+    s.addClause(places);
+    s.addAtMostOne(amo_picks);
+    s.addAtMostOne(amo_places);
+  }
+  for (std::size_t q = 0; q < task.pushes.size(); ++q) {
+    if (!has(st.push[q])) continue;
+    const Push& p = task.pushes[q];
+    s.addClause({~st.push[q], prev.loc[p.object][p.from]});
+    s.addClause({~st.push[q], cur.loc[p.object][p.to]});
+    s.addClause({~st.push[q], cur.conf[p.config]});
+  }
+  for (int c = 0; c < task.num_configs; ++c) {
+    s.addClause({~st.go[c], cur.conf[c]});
+    // With noops available, going where the robot already is would only duplicate them.
+    if (opt.allow_noop) s.addClause({~st.go[c], ~prev.conf[c]});
+  }
+  if (opt.allow_noop) {
+    for (int c = 0; c < task.num_configs; ++c) s.addClause({~st.noop, ~prev.conf[c], cur.conf[c]});
+    // Noops only at the end: removing a noop from a plan keeps it valid, so this cuts no plan.
+    if (t >= 2) s.addClause({~step(t - 1).noop, st.noop});
+  }
+  // Frame: an object stays unless this step moves or pushes it.
+  for (int o = 0; o < n_obj; ++o)
+    for (int p = 0; p < task.objects[o].num_placements; ++p) {
+      std::vector<Lit> c{~prev.loc[o][p], cur.loc[o][p]};
+      if (movable[o]) c.push_back(st.move[o]);
+      for (int q : pushes_of[o])
+        if (task.pushes[q].from == p) c.push_back(st.push[q]);
+      s.addClause(c);
+    }
+  steps.push_back(std::move(st));
+
+  for (const ConfigConflict& cc : config_conflicts) encodeTransitConflict(cc, t);
+  for (const MotionBlock& b : blocks) encodeBlock(b, t);
+}
+
+Lit Encoder::Impl::target(int t, int c) {
+  Step& st = step(t);
+  if (has(st.target[c])) return st.target[c];
+  const Lit x = s.newBool(name("T", {{'c', c}, {'t', t}}));
+  s.addClause({~st.go[c], x});
+  for (int a : picks_at_config[c]) s.addClause({~st.pick[a], x});
+  for (int q : pushes_at_config[c]) s.addClause({~st.push[q], x});
+  st.target[c] = x;
+  return x;
+}
+
+Lit Encoder::Impl::act(int t, int o) {
+  Step& st = step(t);
+  if (pushes_of[o].empty()) return st.move[o];
+  if (has(st.act[o])) return st.act[o];
+  const Lit x = s.newBool(name("Act", {{'o', o}, {'t', t}}));
+  std::vector<Lit> def{~x};
+  if (movable[o]) {
+    def.push_back(st.move[o]);
+    s.addClause({~st.move[o], x});
+  }
+  for (int q : pushes_of[o]) {
+    def.push_back(st.push[q]);
+    s.addClause({~st.push[q], x});
+  }
+  s.addClause(def);
+  st.act[o] = x;
+  return x;
+}
+
+// "Step t picks (or places) o with `grasp` at `config`": one access literal, or an auxiliary
+// literal implied by each of several.
+Lit Encoder::Impl::transferSide(int t, int o, int grasp, int config, bool pick_side) {
+  const std::array<int, 5> key{t, o, grasp, config, pick_side ? 1 : 0};
+  if (auto it = transfer_sides.find(key); it != transfer_sides.end()) return it->second;
+  const Step& st = step(t);
+  std::vector<Lit> lits;
+  for (int a : accesses_of[o]) {
+    const Access& acc = task.accesses[a];
+    const Lit l = pick_side ? st.pick[a] : st.place[a];
+    if (has(l) && acc.grasp == grasp && acc.config == config) lits.push_back(l);
+  }
+  Lit side = kNone;
+  if (lits.size() == 1) {
+    side = lits[0];
+  } else if (lits.size() > 1) {
+    side = s.newBool(name(pick_side ? "Tp" : "Tq", {{'o', o}, {'g', grasp}, {'c', config}, {'t', t}}));
+    for (const Lit& l : lits) s.addClause({~l, side});
+  }
+  transfer_sides[key] = side;
+  return side;
+}
+
+void Encoder::Impl::encodeStateConflict(const ConfigConflict& cc, int t) {
+  const State& st = states[t];
+  s.addClause({~st.conf[cc.config], ~st.loc[cc.placed.object][cc.placed.placement]});
+}
+
+// Where a transit ends (pick or push config, Go target) the robot may not collide with the state
+// before the step.
+void Encoder::Impl::encodeTransitConflict(const ConfigConflict& cc, int t) {
+  s.addClause({~target(t, cc.config), ~states[t - 1].loc[cc.placed.object][cc.placed.placement]});
+}
+
+void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
+  if (b.from == b.to) return;  // an empty motion is never blocked
+  const State& prev = states[t - 1];
+  std::vector<Lit> clause;
+  if (b.carried_object < 0) {
+    clause = {~prev.conf[b.from], ~target(t, b.to)};
+  } else {
+    // The carried object is in the hand, so a blocker naming it never holds during the transfer.
+    for (const Placed& p : b.blockers)
+      if (p.object == b.carried_object) return;
+    const Lit from = transferSide(t, b.carried_object, b.carried_grasp, b.from, true);
+    const Lit to = transferSide(t, b.carried_object, b.carried_grasp, b.to, false);
+    if (!has(from) || !has(to)) return;
+    clause = {~from, ~to};
+  }
+  for (const Placed& p : b.blockers) clause.push_back(~prev.loc[p.object][p.placement]);
+  s.addClause(clause);
+}
+
+Lit Encoder::Impl::goal(int k) {
+  if (auto it = goals.find(k); it != goals.end()) return it->second;
+  const Lit g = s.newBool(name("Goal", {{'k', k}}));
+  const State& st = states[k];
+  for (std::size_t o = 0; o < task.objects.size(); ++o) {
+    const ObjectDomain& d = task.objects[o];
+    if (d.goal_placements.empty()) continue;
+    std::vector<Lit> c{~g};
+    for (int p : d.goal_placements) c.push_back(st.loc[o][p]);
+    s.addClause(c);
+  }
+  if (!task.goal_configs.empty()) {
+    std::vector<Lit> c{~g};
+    for (int cf : task.goal_configs) c.push_back(st.conf[cf]);
+    s.addClause(c);
+  }
+  if (opt.counting_bounds && k >= 1) {
+    // Implied by the goal: one action per step, and every misplaced object acts at least once;
+    // so an object acts at most k - (m - 1) times if misplaced, k - m times otherwise.
+    const int m = num_misplaced;
+    std::vector<Lit> h;  // forced true by g: they lower the at-most bounds only under g
+    for (int i = 0; i < m; ++i) {
+      h.push_back(s.newBool(name("H", {{'k', k}, {'i', i}})));
+      s.addClause({~g, h.back()});
+    }
+    for (std::size_t o = 0; o < task.objects.size(); ++o) {
+      const int ob = static_cast<int>(o);
+      if (!movable[o] && pushes_of[o].empty()) {
+        if (misplaced[o]) s.addClause({~g});
+        continue;
+      }
+      std::vector<Lit> acts;
+      for (int t = 1; t <= k; ++t) acts.push_back(act(t, ob));
+      if (misplaced[o]) {
+        std::vector<Lit> c{~g};
+        c.insert(c.end(), acts.begin(), acts.end());
+        s.addClause(c);
+      }
+      const int bound = std::max(0, k - m + (misplaced[o] ? 1 : 0));
+      if (bound >= k) continue;
+      acts.insert(acts.end(), h.begin(), h.begin() + (k - bound));
+      s.addAtMost(acts, k);
+    }
+  }
+  goals[k] = g;
+  return g;
+}
+
+DiscretePlan Encoder::Impl::decode(int k) const {
+  DiscretePlan plan;
+  int conf = task.start_config;
+  for (int t = 1; t <= k; ++t) {
+    const Step& st = step(t);
+    if (has(st.noop) && s.value(st.noop)) continue;
+    DiscreteStep ds;
+    bool found = false;
+    for (std::size_t o = 0; o < st.move.size() && !found; ++o) {
+      if (!has(st.move[o]) || !s.value(st.move[o])) continue;
+      ds.kind = DiscreteStep::Kind::Move;
+      ds.object = static_cast<int>(o);
+      for (int a : accesses_of[o]) {
+        if (has(st.pick[a]) && s.value(st.pick[a])) ds.pick_access = a;
+        if (has(st.place[a]) && s.value(st.place[a])) ds.place_access = a;
+      }
+      if (ds.pick_access < 0 || ds.place_access < 0)
+        throw std::logic_error("Encoder: model moves an object without pick and place accesses");
+      const Access& a = task.accesses[ds.pick_access];
+      const Access& b = task.accesses[ds.place_access];
+      plan.cost += task.motionCost(conf, a.config) + a.cost + task.motionCost(a.config, b.config) + b.cost;
+      conf = b.config;
+      found = true;
+    }
+    for (std::size_t q = 0; q < st.push.size() && !found; ++q) {
+      if (!has(st.push[q]) || !s.value(st.push[q])) continue;
+      const Push& p = task.pushes[q];
+      ds.kind = DiscreteStep::Kind::Push;
+      ds.object = p.object;
+      ds.push = static_cast<int>(q);
+      plan.cost += task.motionCost(conf, p.config) + p.cost;
+      conf = p.config;
+      found = true;
+    }
+    for (int c = 0; c < task.num_configs && !found; ++c) {
+      if (!s.value(st.go[c])) continue;
+      ds.kind = DiscreteStep::Kind::Go;
+      ds.config = c;
+      plan.cost += task.motionCost(conf, c);
+      conf = c;
+      found = true;
+    }
+    if (!found) throw std::logic_error("Encoder: model has no action at step " + std::to_string(t));
+    plan.steps.push_back(ds);
+  }
+  return plan;
+}
+
+Encoder::Encoder(const DiscreteTask& task, SmtBackend& backend, EncoderOptions options)
+    : impl_(std::make_unique<Impl>(task, backend, options)) {
+  stats_.variables = backend.numVars();
+}
+
+Encoder::~Encoder() = default;
+
+int Encoder::lowerBound() const { return impl_->lowerBound(); }
+
+SolveOutcome Encoder::solve(int horizon, std::chrono::steady_clock::time_point deadline) {
+  if (horizon < 0) throw std::invalid_argument("Encoder::solve: negative horizon");
+  impl_->encodeUpTo(horizon);
+  const Lit g = impl_->goal(horizon);
+  stats_.horizon = impl_->horizon();
+  stats_.variables = impl_->s.numVars();
+
+  const auto start = std::chrono::steady_clock::now();
+  const SmtResult r = impl_->s.solve({g}, deadline);
+  SolveOutcome out;
+  out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ++stats_.solver_calls;
+  stats_.solve_time_s += out.solve_time_s;
+  switch (r) {
+    case SmtResult::Sat:
+      out.status = SolveStatus::Sat;
+      out.plan = impl_->decode(horizon);
+      break;
+    case SmtResult::Unsat:
+      out.status = SolveStatus::Unsat;
+      break;
+    case SmtResult::Unknown:
+      out.status = SolveStatus::Timeout;
+      break;
+  }
+  return out;
+}
+
+void Encoder::addMotionBlock(const MotionBlock& block) {
+  const DiscreteTask& task = impl_->task;
+  validateConfig(task, block.from, "motion block");
+  validateConfig(task, block.to, "motion block");
+  require(block.carried_object < static_cast<int>(task.objects.size()), "motion block: carried object out of range");
+  for (const Placed& p : block.blockers) validatePlaced(task, p, "motion block blocker");
+  impl_->blocks.push_back(block);
+  for (int t = 1; t <= impl_->horizon(); ++t) impl_->encodeBlock(block, t);
+  ++stats_.learned_constraints;
+  stats_.variables = impl_->s.numVars();
+}
+
+void Encoder::addConfigConflict(const ConfigConflict& conflict) {
+  validateConfig(impl_->task, conflict.config, "config conflict");
+  validatePlaced(impl_->task, conflict.placed, "config conflict");
+  impl_->config_conflicts.push_back(conflict);
+  for (int t = 1; t <= impl_->horizon(); ++t) {
+    impl_->encodeStateConflict(conflict, t);
+    impl_->encodeTransitConflict(conflict, t);
+  }
+  ++stats_.learned_constraints;
+  stats_.variables = impl_->s.numVars();
+}
+
+std::string Encoder::toSmtLib2(int horizon) {
+  if (horizon < 0) throw std::invalid_argument("Encoder::toSmtLib2: negative horizon");
+  impl_->encodeUpTo(horizon);
+  const Lit g = impl_->goal(horizon);
+  stats_.horizon = impl_->horizon();
+  stats_.variables = impl_->s.numVars();
+  return impl_->s.toSmtLib2({g});
+}
+
+}  // namespace weave::encoder

@@ -1,0 +1,133 @@
+#include "solve_command.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "exit_codes.h"
+#include "weave/solver/plan.h"
+#include "weave/solver/solver.h"
+
+namespace weave::cli {
+namespace {
+
+// Writes `text` to `path` through a temporary file, so that nothing is left half-written.
+bool writeFileAtomically(const std::string& path, const std::string& text, std::string* error) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f || !(f << text) || !f.flush()) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      *error = "cannot write '" + path + "'";
+      return false;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    *error = "cannot write '" + path + "': " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+std::string statisticsText(const PlanStatistics& s) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3);
+  o << "statistics: horizon " << s.horizon << ", " << s.candidates << " candidates, " << s.learned_constraints
+    << " learned constraints\n"
+    << "  SMT: " << s.smt_calls << " calls, " << s.smt_time_s << " s\n"
+    << "  motion planning: " << s.motion_calls << " queries (" << s.motion_planner_calls << " planner runs, "
+    << s.motion_cache_hits << " cache hits), " << s.motion_time_s << " s\n"
+    << "  placement graph: " << s.placements << " placements, " << s.configs << " base configurations, "
+    << s.accesses << " accesses, " << s.graph_time_s << " s\n"
+    << "  total: " << s.total_time_s << " s\n";
+  return o.str();
+}
+
+}  // namespace
+
+int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream& err) {
+  Problem problem;
+  try {
+    problem = loadProblem(options.problem_file);
+  } catch (const ProblemError& e) {
+    err << e.what() << "\n";
+    return kBadInput;
+  }
+  SolverOptions so;
+  so.seed = options.seed;
+  so.time_limit_s = options.time_limit_s;
+  so.max_horizon = options.max_horizon;
+  if (options.verbosity >= 2) so.log = [&err](const std::string& line) { err << "weave: " << line << "\n"; };
+  SolveResult result;
+  try {
+    result = solve(problem, so);
+  } catch (const placement_graph::UnsupportedProblem& e) {
+    err << problem.file << ": " << e.what() << "\n";
+    return kBadInput;
+  }
+  std::string error;
+  if (!options.svg_out.empty() &&
+      !writeFileAtomically(options.svg_out, planToSvg(problem, result.status == SolveStatus::PlanFound ? &result.plan : nullptr), &error)) {
+    err << "weave: " << error << "\n";
+    return kBadInput;
+  }
+  if (result.status == SolveStatus::PlanFound && !options.plan_out.empty() &&
+      !writeFileAtomically(options.plan_out, planToJson(result.plan), &error)) {
+    err << "weave: " << error << "\n";
+    return kBadInput;
+  }
+  if (options.json) {
+    nlohmann::ordered_json j;
+    j["status"] = toString(result.status);
+    j["reason"] = result.reason;
+    j["plan"] = nlohmann::ordered_json::parse(planToJson(result.plan));
+    out << j.dump(2) << "\n";
+  } else if (options.verbosity >= 1) {
+    if (result.status == SolveStatus::PlanFound) {
+      out << "plan found: " << result.plan.actions.size() << " actions in " << result.plan.stats.horizon
+          << " steps, cost " << std::fixed << std::setprecision(2) << result.plan.cost << " m (validated)\n";
+      out << planToText(result.plan);
+    } else {
+      out << "no plan: " << toString(result.status) << ": " << result.reason << "\n";
+    }
+    out << statisticsText(result.plan.stats);
+  }
+  switch (result.status) {
+    case SolveStatus::PlanFound: return kOk;
+    case SolveStatus::NoPlanInHorizon:
+    case SolveStatus::Infeasible: return kNoPlan;
+    case SolveStatus::TimeLimit: return kTimeLimit;
+  }
+  return kInternalError;
+}
+
+int runValidate(const ValidateCommandOptions& options, std::ostream& out, std::ostream& err) {
+  Problem problem;
+  Plan plan;
+  try {
+    problem = loadProblem(options.problem_file);
+    plan = readPlan(options.plan_file);
+  } catch (const ProblemError& e) {
+    err << e.what() << "\n";
+    return kBadInput;
+  } catch (const PlanFormatError& e) {
+    err << e.what() << "\n";
+    return kBadInput;
+  }
+  const ValidationResult v = validatePlan(problem, plan);
+  if (!v.ok) {
+    err << options.plan_file << ": invalid plan: " << v.message << "\n";
+    return kNoPlan;
+  }
+  if (options.verbosity >= 1) out << v.message << "\n";
+  return kOk;
+}
+
+}  // namespace weave::cli

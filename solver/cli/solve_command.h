@@ -1,0 +1,31 @@
+// `weave solve FILE` and `weave validate FILE PLAN`.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+namespace weave::cli {
+
+struct SolveCommandOptions {
+  std::string problem_file;
+  std::string plan_out;  // -o; empty: do not write
+  std::string svg_out;   // --svg; empty: do not write
+  std::uint32_t seed = 1;
+  double time_limit_s = 60.0;
+  int max_horizon = 40;
+  bool json = false;  // print the result (plan and statistics) as JSON
+  int verbosity = 1;
+};
+
+int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream& err);
+
+struct ValidateCommandOptions {
+  std::string problem_file;
+  std::string plan_file;
+  int verbosity = 1;
+};
+
+int runValidate(const ValidateCommandOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace weave::cli

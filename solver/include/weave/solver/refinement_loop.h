@@ -1,0 +1,95 @@
+// The refinement loop on its own, independent of geometry: grow the horizon, ask the encoder for
+// a candidate, check every motion of the candidate with a MotionOracle, turn every failure into a
+// learned constraint, re-solve, until a candidate holds, the horizon runs out or the deadline
+// passes. solve() runs it with the geometric oracle (OMPL + FCL); tests run it with scripted ones.
+//
+//   struct Scripted : MotionOracle {
+//     MotionAnswer motion(const MotionQuery& q, Clock::time_point) override {
+//       if (q.from == 0 && q.to == 1) return MotionAnswer::blocked({{2, 0}});  // object 2 at p0
+//       return MotionAnswer::found();
+//     }
+//   } oracle;
+//   LoopResult r = runRefinementLoop(task, oracle, LoopOptions{});
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "weave/encoder/discrete_task.h"
+#include "weave/encoder/encoder.h"
+#include "weave/solver/plan.h"
+
+namespace weave {
+
+using Clock = std::chrono::steady_clock;
+
+// A motion of a candidate plan: from configuration `from` to `to`, empty-handed or carrying
+// `carried_object` with `carried_grasp`, with the other objects where the plan has them.
+struct MotionQuery {
+  int from = -1, to = -1;
+  int carried_object = -1, carried_grasp = -1;
+  std::vector<encoder::Placed> present;  // sorted by object
+};
+
+struct MotionAnswer {
+  enum class Status {
+    Found,
+    Blocked,          // impossible while every blocker holds (no blockers: impossible outright)
+    ConfigCollides,   // the robot at configuration `config` collides with the blockers
+    Timeout,
+  } status = Status::Found;
+  std::vector<encoder::Placed> blockers;
+  int config = -1;
+  // Blocked: configurations joined to `from` (to `to`) by a straight motion with only the
+  // blockers present. Every motion from one side to the other is blocked by them as well (else
+  // from -> x -> y -> to would be a way through), and a transit block blocks transfers too,
+  // since a carried object only adds volume. May be empty.
+  std::vector<int> from_side, to_side;
+  std::vector<Eigen::Vector3d> path;  // when Found
+  int planner_calls = 0;
+  double time_s = 0.0;
+
+  static MotionAnswer found(std::vector<Eigen::Vector3d> path = {}) {
+    MotionAnswer a;
+    a.path = std::move(path);
+    return a;
+  }
+  static MotionAnswer blocked(std::vector<encoder::Placed> blockers) {
+    MotionAnswer a;
+    a.status = Status::Blocked;
+    a.blockers = std::move(blockers);
+    return a;
+  }
+};
+
+class MotionOracle {
+ public:
+  virtual ~MotionOracle() = default;
+  virtual MotionAnswer motion(const MotionQuery& query, Clock::time_point deadline) = 0;
+};
+
+struct LoopOptions {
+  int max_horizon = 40;
+  Clock::time_point deadline = Clock::time_point::max();
+  encoder::EncoderOptions encoder;
+  std::function<void(const std::string&)> log;
+};
+
+enum class LoopStatus { Found, NoPlanInHorizon, TimeLimit };
+
+struct LoopResult {
+  LoopStatus status = LoopStatus::TimeLimit;
+  std::string reason;
+  encoder::DiscretePlan plan;
+  // The path of every motion of the plan, in order: per step one transit, then for a Move one
+  // transfer.
+  std::vector<std::vector<Eigen::Vector3d>> paths;
+};
+
+// Updates stats (SMT and motion counters, candidates, learned constraints, horizon).
+LoopResult runRefinementLoop(const encoder::DiscreteTask& task, MotionOracle& oracle, const LoopOptions& options,
+                             PlanStatistics& stats);
+
+}  // namespace weave

@@ -1,0 +1,519 @@
+#include "weave/solver/plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace weave {
+
+namespace {
+
+using nlohmann::json;
+using ojson = nlohmann::ordered_json;  // written in the documented field order
+namespace fs = std::filesystem;
+
+constexpr const char* kFormat = "weave-plan";
+constexpr int kVersion = 1;
+
+// Which optional fields an action type carries (docs/plan-format.md lists the same table).
+struct Fields {
+  bool object, grasp, placement, X_BO, base, X_WO, X_WO_to, path;
+};
+
+Fields fieldsOf(ActionType type) {
+  switch (type) {
+    case ActionType::Transit: return {false, false, false, false, false, false, false, true};
+    case ActionType::Pick: return {true, true, false, true, true, true, false, false};
+    case ActionType::Transfer: return {true, true, false, true, false, false, false, true};
+    case ActionType::Place: return {true, true, true, true, true, true, false, false};
+    case ActionType::Push: return {true, false, true, false, true, true, true, false};
+  }
+  return {};
+}
+
+// ---- writing ----
+
+// Non-finite doubles would be written as null and could not be read back.
+double finite(double v, const std::string& what) {
+  if (!std::isfinite(v)) throw PlanFormatError("plan: " + what + " is not finite (" + std::to_string(v) + ")");
+  return v;
+}
+
+ojson poseToJson(const Isometry3d& X, const std::string& what) {
+  Eigen::Quaterniond q(X.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // one of the two equal quaternions, for stable output
+  const Eigen::Vector3d t = X.translation();
+  return ojson{{"xyz", {finite(t.x(), what), finite(t.y(), what), finite(t.z(), what)}},
+              {"quat", {finite(q.w(), what), finite(q.x(), what), finite(q.y(), what), finite(q.z(), what)}}};
+}
+
+ojson xytToJson(const Eigen::Vector3d& q, const std::string& what) {
+  return ojson::array({finite(q.x(), what), finite(q.y(), what), finite(q.z(), what)});
+}
+
+ojson actionToJson(const PlanAction& a, std::size_t index) {
+  const std::string what = "action " + std::to_string(index) + " (" + toString(a.type) + ")";
+  const Fields f = fieldsOf(a.type);
+  ojson j;
+  j["type"] = toString(a.type);
+  j["step"] = a.step;
+  j["robot"] = a.robot;
+  if (f.object) j["object"] = a.object;
+  if (f.grasp) j["grasp"] = a.grasp;
+  if (f.placement) j["placement"] = a.placement;
+  if (f.X_BO) j["X_BO"] = poseToJson(a.X_BO, what + " X_BO");
+  if (f.base) j["base"] = xytToJson(a.base, what + " base");
+  if (f.X_WO) j["X_WO"] = poseToJson(a.X_WO, what + " X_WO");
+  if (f.X_WO_to) j["X_WO_to"] = poseToJson(a.X_WO_to, what + " X_WO_to");
+  if (f.path) {
+    ojson path = ojson::array();
+    for (std::size_t k = 0; k < a.path.size(); ++k)
+      path.push_back(xytToJson(a.path[k], what + " path[" + std::to_string(k) + "]"));
+    j["path"] = std::move(path);
+  }
+  j["cost"] = finite(a.cost, what + " cost");
+  return j;
+}
+
+ojson statisticsToJson(const PlanStatistics& s) {
+  return ojson{{"horizon", s.horizon},
+              {"smt_calls", s.smt_calls},
+              {"smt_time_s", finite(s.smt_time_s, "statistics smt_time_s")},
+              {"motion_calls", s.motion_calls},
+              {"motion_planner_calls", s.motion_planner_calls},
+              {"motion_cache_hits", s.motion_cache_hits},
+              {"motion_time_s", finite(s.motion_time_s, "statistics motion_time_s")},
+              {"learned_constraints", s.learned_constraints},
+              {"candidates", s.candidates},
+              {"graph_time_s", finite(s.graph_time_s, "statistics graph_time_s")},
+              {"total_time_s", finite(s.total_time_s, "statistics total_time_s")},
+              {"placements", s.placements},
+              {"configs", s.configs},
+              {"accesses", s.accesses},
+              {"learned_per_candidate", s.learned_per_candidate}};
+}
+
+bool isFlat(const ojson& j) {
+  if (j.is_array()) {
+    for (const ojson& e : j)
+      if (e.is_structured()) return false;
+    return true;
+  }
+  if (j.is_object()) {
+    // A pose {"xyz": [...], "quat": [...]} stays on one line.
+    for (const auto& [k, v] : j.items())
+      if (v.is_object() || (v.is_array() && !isFlat(v))) return false;
+    return j.contains("xyz");
+  }
+  return true;
+}
+
+void printFlat(const ojson& j, std::string& out) {
+  if (j.is_array()) {
+    out += '[';
+    bool first = true;
+    for (const ojson& e : j) {
+      if (!first) out += ", ";
+      first = false;
+      printFlat(e, out);
+    }
+    out += ']';
+  } else if (j.is_object()) {
+    out += '{';
+    bool first = true;
+    for (const auto& [k, v] : j.items()) {
+      if (!first) out += ", ";
+      first = false;
+      out += ojson(k).dump() + ": ";
+      printFlat(v, out);
+    }
+    out += '}';
+  } else {
+    out += j.dump();  // numbers with enough digits to round-trip
+  }
+}
+
+// Pretty-prints with numeric arrays and poses on one line, so that a path is one waypoint a line.
+void print(const ojson& j, int indent, std::string& out) {
+  if (isFlat(j)) {
+    printFlat(j, out);
+    return;
+  }
+  const std::string pad(indent + 2, ' ');
+  if (j.is_array()) {
+    out += "[\n";
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      out += pad;
+      print(j[i], indent + 2, out);
+      out += i + 1 < j.size() ? ",\n" : "\n";
+    }
+    out += std::string(indent, ' ') + "]";
+    return;
+  }
+  out += "{\n";
+  std::size_t i = 0;
+  for (const auto& [k, v] : j.items()) {
+    out += pad + ojson(k).dump() + ": ";
+    print(v, indent + 2, out);
+    out += ++i < j.size() ? ",\n" : "\n";
+  }
+  out += std::string(indent, ' ') + "}";
+}
+
+// ---- reading ----
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& message) const {
+    throw PlanFormatError(file_ + ": " + (where.empty() ? "" : where + ": ") + message);
+  }
+
+  void checkKeys(const json& j, const std::string& where, const std::set<std::string>& known) const {
+    for (const auto& [k, v] : j.items())
+      if (!known.count(k)) fail(where, "unknown field '" + k + "'");
+  }
+
+  const json& field(const json& j, const char* key, const std::string& where) const {
+    auto it = j.find(key);
+    if (it == j.end()) fail(where, std::string("missing field '") + key + "'");
+    return *it;
+  }
+
+  double number(const json& j, const char* key, const std::string& where) const {
+    const json& v = field(j, key, where);
+    if (!v.is_number()) fail(where, std::string("field '") + key + "' must be a number, got " + v.type_name());
+    return v.get<double>();
+  }
+
+  long long integer(const json& j, const char* key, const std::string& where, long long lo, long long hi) const {
+    const json& v = field(j, key, where);
+    if (!v.is_number_integer())
+      fail(where, std::string("field '") + key + "' must be an integer, got " + describe(v));
+    long long x = 0;
+    if (v.is_number_unsigned()) {
+      const auto u = v.get<unsigned long long>();
+      if (u > static_cast<unsigned long long>(hi)) fail(where, std::string("field '") + key + "' is out of range");
+      x = static_cast<long long>(u);
+    } else {
+      x = v.get<long long>();
+    }
+    if (x < lo || x > hi)
+      fail(where, std::string("field '") + key + "' must be in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                      ", got " + std::to_string(x));
+    return x;
+  }
+
+  std::string string(const json& j, const char* key, const std::string& where) const {
+    const json& v = field(j, key, where);
+    if (!v.is_string()) fail(where, std::string("field '") + key + "' must be a string, got " + v.type_name());
+    return v.get<std::string>();
+  }
+
+  std::vector<double> numbers(const json& v, std::size_t n, const std::string& what, const std::string& where) const {
+    if (!v.is_array() || v.size() != n)
+      fail(where, what + " must be an array of " + std::to_string(n) + " numbers, got " + describe(v));
+    std::vector<double> out;
+    for (const json& e : v) {
+      if (!e.is_number()) fail(where, what + " must be an array of " + std::to_string(n) + " numbers, got " + describe(v));
+      out.push_back(e.get<double>());
+    }
+    return out;
+  }
+
+  Eigen::Vector3d xyt(const json& v, const std::string& what, const std::string& where) const {
+    const std::vector<double> x = numbers(v, 3, what + " [x, y, theta]", where);
+    return {x[0], x[1], x[2]};
+  }
+
+  Isometry3d pose(const json& j, const char* key, const std::string& where) const {
+    const json& v = field(j, key, where);
+    const std::string what = std::string("field '") + key + "'";
+    if (!v.is_object()) fail(where, what + " must be a pose {\"xyz\": [x, y, z], \"quat\": [w, x, y, z]}, got " + describe(v));
+    checkKeys(v, where + ": " + key, {"xyz", "quat"});
+    const std::vector<double> t = numbers(field(v, "xyz", where + ": " + key), 3, what + " xyz", where);
+    const std::vector<double> q = numbers(field(v, "quat", where + ": " + key), 4, what + " quat [w, x, y, z]", where);
+    Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (!(quat.norm() > 1e-9)) fail(where, what + " has a zero quaternion");
+    quat.normalize();
+    Isometry3d X = Isometry3d::Identity();
+    X.linear() = quat.toRotationMatrix();
+    X.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    return X;
+  }
+
+  static std::string describe(const json& v) {
+    std::string s = v.dump();
+    if (s.size() > 40) s = s.substr(0, 37) + "...";
+    return s;
+  }
+
+ private:
+  std::string file_;
+};
+
+ActionType parseType(const Reader& r, const std::string& s, const std::string& where) {
+  for (ActionType t : {ActionType::Transit, ActionType::Pick, ActionType::Transfer, ActionType::Place, ActionType::Push})
+    if (s == toString(t)) return t;
+  r.fail(where, "unknown action type '" + s + "' (expected transit, pick, transfer, place or push)");
+}
+
+PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
+  const std::string at = "action " + std::to_string(index);
+  if (!j.is_object()) r.fail(at, "must be an object, got " + Reader::describe(j));
+  PlanAction a;
+  a.type = parseType(r, r.string(j, "type", at), at);
+  const std::string where = at + " (" + toString(a.type) + ")";
+  const Fields f = fieldsOf(a.type);
+  std::set<std::string> known = {"type", "step", "robot", "cost"};
+  auto optional = [&](bool used, const char* key) {
+    if (used) known.insert(key);
+    return used;
+  };
+  a.step = static_cast<int>(r.integer(j, "step", where, 0, std::numeric_limits<int>::max()));
+  a.robot = r.string(j, "robot", where);
+  a.cost = r.number(j, "cost", where);
+  if (optional(f.object, "object")) a.object = r.string(j, "object", where);
+  // Grasp and placement labels are informational: optional on input.
+  if (optional(f.grasp, "grasp") && j.contains("grasp")) a.grasp = r.string(j, "grasp", where);
+  if (optional(f.placement, "placement") && j.contains("placement")) a.placement = r.string(j, "placement", where);
+  if (optional(f.X_BO, "X_BO")) a.X_BO = r.pose(j, "X_BO", where);
+  if (optional(f.base, "base")) a.base = r.xyt(r.field(j, "base", where), "field 'base'", where);
+  if (optional(f.X_WO, "X_WO")) a.X_WO = r.pose(j, "X_WO", where);
+  if (optional(f.X_WO_to, "X_WO_to")) a.X_WO_to = r.pose(j, "X_WO_to", where);
+  if (optional(f.path, "path")) {
+    const json& p = r.field(j, "path", where);
+    if (!p.is_array()) r.fail(where, "field 'path' must be an array of [x, y, theta], got " + Reader::describe(p));
+    for (std::size_t k = 0; k < p.size(); ++k)
+      a.path.push_back(r.xyt(p[k], "path[" + std::to_string(k) + "]", where));
+  }
+  r.checkKeys(j, where, known);
+  return a;
+}
+
+PlanStatistics readStatistics(const Reader& r, const json& j) {
+  const std::string where = "statistics";
+  if (!j.is_object()) r.fail(where, "must be an object, got " + Reader::describe(j));
+  PlanStatistics s;
+  constexpr long long kMaxInt = std::numeric_limits<int>::max();
+  // Every field is optional (0 when absent), but a field that is there must have the right type.
+  auto integer = [&](const char* key, int& out) {
+    if (j.contains(key)) out = static_cast<int>(r.integer(j, key, where, 0, kMaxInt));
+  };
+  auto number = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.number(j, key, where);
+  };
+  integer("horizon", s.horizon);
+  integer("smt_calls", s.smt_calls);
+  number("smt_time_s", s.smt_time_s);
+  integer("motion_calls", s.motion_calls);
+  integer("motion_planner_calls", s.motion_planner_calls);
+  integer("motion_cache_hits", s.motion_cache_hits);
+  number("motion_time_s", s.motion_time_s);
+  integer("learned_constraints", s.learned_constraints);
+  integer("candidates", s.candidates);
+  number("graph_time_s", s.graph_time_s);
+  number("total_time_s", s.total_time_s);
+  integer("placements", s.placements);
+  integer("configs", s.configs);
+  integer("accesses", s.accesses);
+  if (j.contains("learned_per_candidate")) {
+    const json& v = j.at("learned_per_candidate");
+    if (!v.is_array()) r.fail(where, "field 'learned_per_candidate' must be an array of integers");
+    for (const json& e : v) {
+      if (!e.is_number_integer() || e.get<long long>() < 0 || e.get<long long>() > kMaxInt)
+        r.fail(where, "field 'learned_per_candidate' must be an array of non-negative integers, got " + Reader::describe(e));
+      s.learned_per_candidate.push_back(e.get<int>());
+    }
+  }
+  r.checkKeys(j, where,
+              {"horizon", "smt_calls", "smt_time_s", "motion_calls", "motion_planner_calls", "motion_cache_hits",
+               "motion_time_s", "learned_constraints", "candidates", "graph_time_s", "total_time_s", "placements",
+               "configs", "accesses", "learned_per_candidate"});
+  return s;
+}
+
+// nlohmann reports the 1-based byte index of the last character it read.
+std::string lineColumn(const std::string& text, std::size_t byte) {
+  const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
+  int line = 1, column = 1;
+  for (std::size_t i = 0; i < end; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+std::string parseErrorReason(const std::string& what) {
+  // "[json.exception.parse_error.101] parse error at line 3, column 8: syntax error while ..."
+  std::size_t p = what.find("column");
+  if (p != std::string::npos) p = what.find(": ", p);
+  if (p == std::string::npos) p = what.find("] ");
+  return p == std::string::npos ? what : what.substr(p + 2);
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string xyt(const Eigen::Vector3d& q) {
+  return "(" + fixed(q.x(), 2) + ", " + fixed(q.y(), 2) + ", " + fixed(q.z(), 3) + ")";
+}
+
+std::string xyz(const Isometry3d& X) {
+  const Eigen::Vector3d t = X.translation();
+  return "(" + fixed(t.x(), 2) + ", " + fixed(t.y(), 2) + ", " + fixed(t.z(), 3) + ")";
+}
+
+double pathLength(const std::vector<Eigen::Vector3d>& path) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i].head<2>() - path[i - 1].head<2>()).norm();
+  return length;
+}
+
+}  // namespace
+
+const char* toString(ActionType type) {
+  switch (type) {
+    case ActionType::Transit: return "transit";
+    case ActionType::Pick: return "pick";
+    case ActionType::Transfer: return "transfer";
+    case ActionType::Place: return "place";
+    case ActionType::Push: return "push";
+  }
+  return "unknown";
+}
+
+std::string planToJson(const Plan& plan) {
+  ojson actions = ojson::array();
+  for (std::size_t i = 0; i < plan.actions.size(); ++i) actions.push_back(actionToJson(plan.actions[i], i));
+  const ojson j{{"format", kFormat},
+               {"version", kVersion},
+               {"problem", plan.problem},
+               {"seed", plan.seed},
+               {"cost", finite(plan.cost, "cost")},
+               {"actions", std::move(actions)},
+               {"statistics", statisticsToJson(plan.stats)}};
+  std::string out;
+  print(j, 0, out);
+  out += '\n';
+  return out;
+}
+
+void writePlan(const Plan& plan, const std::string& path) {
+  const std::string text = planToJson(plan);  // throws before anything is created
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw PlanFormatError(path + ": cannot write the plan file (cannot create " + tmp + ")");
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      throw PlanFormatError(path + ": cannot write the plan file (write to " + tmp + " failed)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw PlanFormatError(path + ": cannot write the plan file (rename from " + tmp + " failed: " + ec.message() + ")");
+  }
+}
+
+Plan readPlan(const std::string& path) {
+  const Reader r(path);
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) r.fail("", "cannot read the plan file: it is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) r.fail("", "cannot open the plan file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) r.fail("", "cannot read the plan file");
+  const std::string text = buffer.str();
+
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw PlanFormatError(path + ":" + lineColumn(text, e.byte) + ": JSON " + parseErrorReason(e.what()));
+  }
+  if (!j.is_object()) r.fail("", "a plan must be a JSON object, got " + Reader::describe(j));
+  const std::string format = r.string(j, "format", "");
+  if (format != kFormat) r.fail("", "field 'format' must be \"" + std::string(kFormat) + "\", got \"" + format + "\"");
+  const long long version = r.integer(j, "version", "", 0, std::numeric_limits<int>::max());
+  if (version != kVersion)
+    r.fail("", "unsupported plan format version " + std::to_string(version) + " (this weave reads version " +
+                   std::to_string(kVersion) + ")");
+  r.checkKeys(j, "", {"format", "version", "problem", "seed", "cost", "actions", "statistics"});
+
+  Plan plan;
+  plan.problem = r.string(j, "problem", "");
+  plan.seed = static_cast<std::uint32_t>(r.integer(j, "seed", "", 0, std::numeric_limits<std::uint32_t>::max()));
+  plan.cost = r.number(j, "cost", "");
+  const json& actions = r.field(j, "actions", "");
+  if (!actions.is_array()) r.fail("", "field 'actions' must be an array, got " + Reader::describe(actions));
+  for (std::size_t i = 0; i < actions.size(); ++i) plan.actions.push_back(readAction(r, actions[i], i));
+  if (j.contains("statistics")) plan.stats = readStatistics(r, j.at("statistics"));
+  return plan;
+}
+
+std::string planToText(const Plan& plan) {
+  std::ostringstream out;
+  out << "plan for " << (plan.problem.empty() ? "(unnamed problem)" : plan.problem) << " (seed " << plan.seed
+      << "): " << plan.actions.size() << (plan.actions.size() == 1 ? " action" : " actions") << ", cost "
+      << fixed(plan.cost, 2) << "\n";
+  const int width = static_cast<int>(std::to_string(plan.actions.size() == 0 ? 0 : plan.actions.size() - 1).size());
+  for (std::size_t i = 0; i < plan.actions.size(); ++i) {
+    const PlanAction& a = plan.actions[i];
+    std::ostringstream line;
+    line << std::setw(width) << i << "  step " << a.step << "  " << std::left << std::setw(8) << toString(a.type)
+         << std::right << "  " << a.robot << "  ";
+    switch (a.type) {
+      case ActionType::Transit:
+        line << a.path.size() << (a.path.size() == 1 ? " waypoint, " : " waypoints, ") << fixed(pathLength(a.path), 2)
+             << " m";
+        break;
+      case ActionType::Transfer:
+        line << a.object << "  " << a.path.size() << (a.path.size() == 1 ? " waypoint, " : " waypoints, ")
+             << fixed(pathLength(a.path), 2) << " m";
+        break;
+      case ActionType::Pick:
+        line << a.object;
+        if (!a.grasp.empty()) line << " grasp " << a.grasp;
+        line << " at " << xyz(a.X_WO) << " from base " << xyt(a.base);
+        break;
+      case ActionType::Place:
+        line << a.object << " at " << xyz(a.X_WO);
+        if (!a.placement.empty()) line << " placement " << a.placement;
+        line << " from base " << xyt(a.base);
+        break;
+      case ActionType::Push:
+        line << a.object << " " << xyz(a.X_WO) << " -> " << xyz(a.X_WO_to);
+        if (!a.placement.empty()) line << " placement " << a.placement;
+        line << " from base " << xyt(a.base);
+        break;
+    }
+    out << line.str() << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace weave

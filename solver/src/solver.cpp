@@ -1,0 +1,236 @@
+#include "weave/solver/solver.h"
+
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "weave/solver/refinement_loop.h"
+
+namespace weave {
+namespace {
+
+using encoder::DiscreteStep;
+using encoder::Placed;
+using geometry::PlanarStatus;
+using placement_graph::PlacementGraph;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Motions checked with the placement graph's planar motion planner (OMPL, FCL).
+class GeometricOracle : public MotionOracle {
+ public:
+  explicit GeometricOracle(PlacementGraph& graph) : g_(graph) {
+    std::set<int> used{graph.task.start_config};
+    for (const encoder::Access& a : graph.task.accesses) used.insert(a.config);
+    for (const encoder::Push& p : graph.task.pushes) used.insert(p.config);
+    used.insert(graph.task.goal_configs.begin(), graph.task.goal_configs.end());
+    used_configs_.assign(used.begin(), used.end());
+  }
+
+  MotionAnswer motion(const MotionQuery& q, Clock::time_point deadline) override {
+    geometry::PlanarQuery query;
+    query.start = g_.configs[q.from].q;
+    query.goal = g_.configs[q.to].q;
+    std::map<int, Placed> placed_of_body;
+    for (const Placed& p : q.present) {
+      const int body = g_.placementBody(p);
+      query.present.push_back(body);
+      placed_of_body[body] = p;
+    }
+    if (q.carried_object >= 0) query.carried = g_.carried(q.carried_object, q.carried_grasp);
+    const geometry::PlanarResult r = g_.planner->plan(query, deadline);
+    MotionAnswer a;
+    a.planner_calls = r.planner_calls;
+    a.time_s = r.planning_time_s;
+    for (int b : r.blockers) a.blockers.push_back(placed_of_body.at(b));
+    switch (r.status) {
+      case PlanarStatus::Found:
+        a.status = MotionAnswer::Status::Found;
+        a.path = r.path;
+        break;
+      case PlanarStatus::Blocked: {
+        a.status = MotionAnswer::Status::Blocked;
+        std::vector<int> blocker_bodies = r.blockers;
+        a.from_side = side(query.start, q.from, blocker_bodies, query.carried);
+        a.to_side = side(query.goal, q.to, blocker_bodies, query.carried);
+        break;
+      }
+      case PlanarStatus::InvalidStart:
+        a.status = MotionAnswer::Status::ConfigCollides;
+        a.config = q.from;
+        break;
+      case PlanarStatus::InvalidGoal:
+        a.status = MotionAnswer::Status::ConfigCollides;
+        a.config = q.to;
+        break;
+      case PlanarStatus::Timeout: a.status = MotionAnswer::Status::Timeout; break;
+    }
+    return a;
+  }
+
+ private:
+  // Configurations joined to q by a straight motion with only `bodies` present.
+  std::vector<int> side(const geometry::PlanarConfig& q, int config, const std::vector<int>& bodies,
+                        const std::optional<geometry::CarriedBody>& carried) {
+    std::vector<int> out;
+    for (int c : used_configs_)
+      if (c == config || g_.planner->isMotionValid(q, g_.configs[c].q, bodies, carried)) out.push_back(c);
+    return out;
+  }
+
+  PlacementGraph& g_;
+  std::vector<int> used_configs_;
+};
+
+PlanAction motionAction(ActionType type, int step, const std::string& robot, const std::vector<Eigen::Vector3d>& path,
+                        const Eigen::Vector3d& q_from) {
+  PlanAction a;
+  a.type = type;
+  a.step = step;
+  a.robot = robot;
+  a.path = path.empty() ? std::vector<Eigen::Vector3d>{q_from} : path;
+  a.cost = geometry::pathLength(a.path);
+  return a;
+}
+
+// The plan's actions: per step a transit and then pick, transfer, place or a push.
+std::vector<PlanAction> actionsOf(const PlacementGraph& g, const LoopResult& loop) {
+  const encoder::DiscreteTask& task = g.task;
+  const std::string& robot = g.problem->robots[g.robot].name;
+  std::vector<PlanAction> actions;
+  // Actual object poses: for symmetric objects the yaw follows the robot (placement_graph.h).
+  std::vector<Isometry3d> X_WO;
+  for (const auto& o : g.objects) X_WO.push_back(o.placements[0].X_WO);
+  std::size_t path = 0;
+  int conf = task.start_config;
+  int step_no = 0;
+  for (const DiscreteStep& step : loop.plan.steps) {
+    ++step_no;
+    if (step.kind == DiscreteStep::Kind::Move) {
+      const encoder::Access& a = task.accesses[step.pick_access];
+      const encoder::Access& b = task.accesses[step.place_access];
+      const placement_graph::ObjectGraph& og = g.objects[a.object];
+      const placement_graph::GraspInfo& grasp = og.grasps[a.grasp];
+      actions.push_back(motionAction(ActionType::Transit, step_no, robot, loop.paths[path++], g.configs[conf].q));
+      PlanAction pick;
+      pick.type = ActionType::Pick;
+      pick.step = step_no;
+      pick.robot = robot;
+      pick.object = g.problem->objects[a.object].name;
+      pick.grasp = grasp.name;
+      pick.X_BO = grasp.X_BO_carry;
+      pick.base = g.configs[a.config].q;
+      pick.X_WO = X_WO[a.object];
+      pick.placement = og.placements[a.placement].label;
+      actions.push_back(pick);
+      PlanAction transfer = motionAction(ActionType::Transfer, step_no, robot, loop.paths[path++], g.configs[a.config].q);
+      transfer.object = pick.object;
+      transfer.grasp = grasp.name;
+      transfer.X_BO = grasp.X_BO_carry;
+      actions.push_back(transfer);
+      PlanAction place = pick;
+      place.type = ActionType::Place;
+      place.base = g.configs[b.config].q;
+      place.X_WO = og.placements[b.placement].X_WO;
+      if (og.symmetric) {
+        const Eigen::Vector3d& base = g.configs[b.config].q;
+        place.X_WO.linear() = (Eigen::AngleAxisd(base.z(), Eigen::Vector3d::UnitZ()) * grasp.X_BO_carry.linear());
+      }
+      place.placement = og.placements[b.placement].label;
+      actions.push_back(place);
+      X_WO[a.object] = place.X_WO;
+      conf = b.config;
+    } else if (step.kind == DiscreteStep::Kind::Push) {
+      const encoder::Push& p = task.pushes[step.push];
+      const placement_graph::ObjectGraph& og = g.objects[p.object];
+      actions.push_back(motionAction(ActionType::Transit, step_no, robot, loop.paths[path++], g.configs[conf].q));
+      PlanAction push;
+      push.type = ActionType::Push;
+      push.step = step_no;
+      push.robot = robot;
+      push.object = g.problem->objects[p.object].name;
+      push.base = g.configs[p.config].q;
+      push.X_WO = X_WO[p.object];
+      push.X_WO_to = og.placements[p.to].X_WO;
+      push.X_WO_to.linear() = push.X_WO.linear();
+      X_WO[p.object] = push.X_WO_to;
+      push.placement = og.placements[p.to].label;
+      actions.push_back(push);
+      conf = p.config;
+    } else {
+      actions.push_back(motionAction(ActionType::Transit, step_no, robot, loop.paths[path++], g.configs[conf].q));
+      conf = step.config;
+    }
+  }
+  return actions;
+}
+
+}  // namespace
+
+const char* toString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::PlanFound: return "plan_found";
+    case SolveStatus::NoPlanInHorizon: return "no_plan_in_horizon";
+    case SolveStatus::Infeasible: return "infeasible";
+    case SolveStatus::TimeLimit: return "time_limit";
+  }
+  return "";
+}
+
+SolveResult solve(const Problem& problem, const SolverOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  const Clock::time_point deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
+  SolveResult result;
+  Plan& plan = result.plan;
+  plan.problem = problem.name;
+  plan.seed = options.seed;
+  PlanStatistics& stats = plan.stats;
+  auto finish = [&](SolveStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    stats.total_time_s = secondsSince(t0);
+    return result;
+  };
+
+  placement_graph::PlacementGraphOptions graph_options = options.graph;
+  graph_options.seed = options.seed;
+  graph_options.planner.seed = options.seed;
+  PlacementGraph graph = placement_graph::buildPlacementGraph(problem, graph_options);
+  stats.graph_time_s = secondsSince(t0);
+  stats.configs = graph.task.num_configs;
+  stats.accesses = static_cast<int>(graph.task.accesses.size());
+  for (const auto& o : graph.task.objects) stats.placements += o.num_placements;
+  if (options.log) {
+    std::ostringstream s;
+    s << "placement graph: " << stats.placements << " placements, " << stats.configs << " base configurations, "
+      << stats.accesses << " accesses, " << graph.task.placement_conflicts.size() << " placement conflicts, "
+      << graph.task.config_conflicts.size() << " configuration conflicts (" << stats.graph_time_s << " s)";
+    options.log(s.str());
+  }
+  if (!graph.infeasible_reason.empty()) return finish(SolveStatus::Infeasible, graph.infeasible_reason);
+
+  GeometricOracle oracle(graph);
+  LoopOptions loop_options;
+  loop_options.max_horizon = options.max_horizon;
+  loop_options.deadline = deadline;
+  loop_options.encoder = options.encoder;
+  loop_options.log = options.log;
+  const LoopResult loop = runRefinementLoop(graph.task, oracle, loop_options, stats);
+  switch (loop.status) {
+    case LoopStatus::TimeLimit:
+      return finish(SolveStatus::TimeLimit, loop.reason + " (" + std::to_string(options.time_limit_s) + " s)");
+    case LoopStatus::NoPlanInHorizon: return finish(SolveStatus::NoPlanInHorizon, loop.reason);
+    case LoopStatus::Found: break;
+  }
+  plan.actions = actionsOf(graph, loop);
+  for (const PlanAction& a : plan.actions) plan.cost += a.cost;
+  stats.total_time_s = secondsSince(t0);
+  const ValidationResult v = validatePlan(problem, plan);
+  if (!v.ok) throw std::logic_error("the solver's plan failed validation: " + v.message);
+  return finish(SolveStatus::PlanFound, "");
+}
+
+}  // namespace weave

@@ -1,0 +1,464 @@
+#include "weave/solver/plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "weave/problem/problem_scene.h"
+
+namespace weave {
+
+namespace {
+
+using geometry::BodyId;
+using geometry::wrapAngle;
+
+constexpr double kSameTolerance = 1e-6;  // m and rad: "the same" pose or base
+constexpr double kReachTolerance_m = 1e-6;
+constexpr double kRestTolerance_m = 0.01;  // as objectIn()
+constexpr double kFloorTolerance_m = 1e-9;
+
+std::string fmt(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+std::string xyt(const Eigen::Vector3d& q) { return "(" + fmt(q.x(), 3) + ", " + fmt(q.y(), 3) + ", " + fmt(q.z(), 3) + ")"; }
+std::string xyz(const Isometry3d& X) {
+  const Eigen::Vector3d t = X.translation();
+  return "(" + fmt(t.x(), 3) + ", " + fmt(t.y(), 3) + ", " + fmt(t.z(), 3) + ")";
+}
+
+double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::Quaterniond(a).angularDistance(Eigen::Quaterniond(b));
+}
+bool samePose(const Isometry3d& a, const Isometry3d& b) {
+  return (a.translation() - b.translation()).norm() <= kSameTolerance &&
+         rotationAngle(a.linear(), b.linear()) <= kSameTolerance;
+}
+bool sameBase(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return (a.head<2>() - b.head<2>()).norm() <= kSameTolerance && std::abs(wrapAngle(a.z() - b.z())) <= kSameTolerance;
+}
+bool finitePose(const Isometry3d& X) { return X.matrix().allFinite(); }
+
+// A violation found while replaying: the message without the "action i (...)" prefix.
+struct Violation {
+  std::string message;
+};
+
+struct RobotState {
+  geometry::RobotId id = -1;
+  Eigen::VectorXd q;
+  int held = -1;  // object index
+  Isometry3d X_BO = Isometry3d::Identity();
+  std::string grasp;
+  // Pairs (carried body, robot link) this validator allowed while holding, to undo on release.
+  std::vector<std::pair<BodyId, BodyId>> allowed_pairs;
+};
+
+class Validator {
+ public:
+  Validator(const Problem& problem, const ValidationOptions& options)
+      : p_(problem), options_(options), ps_(buildScene(problem)) {
+    for (std::size_t i = 0; i < p_.robots.size(); ++i) {
+      RobotState r;
+      r.id = ps_.robots[i];
+      r.q = p_.robots[i].q_start;
+      robots_.push_back(std::move(r));
+    }
+    for (const Object& o : p_.objects) poses_.push_back(o.X_WO_initial);
+  }
+
+  ValidationResult run(const Plan& plan) {
+    if (!plan.problem.empty() && plan.problem != p_.name)
+      return fail(-1, "the plan is for problem '" + plan.problem + "', not '" + p_.name + "'");
+    if (!(options_.step_m > 0.0) || !(options_.step_rad > 0.0))
+      return fail(-1, "validation steps must be positive");
+    for (std::size_t i = 0; i < plan.actions.size(); ++i) {
+      const PlanAction& a = plan.actions[i];
+      if (std::optional<Violation> v = apply(a)) return fail(static_cast<int>(i), prefix(a, i) + v->message);
+    }
+    for (std::size_t r = 0; r < robots_.size(); ++r)
+      if (robots_[r].held >= 0)
+        return fail(-1, "plan ends holding " + p_.objects[robots_[r].held].name + " (robot " + p_.robots[r].name + ")");
+    for (const Goal& g : p_.goals)
+      if (std::optional<Violation> v = checkGoal(g)) return fail(-1, "goal not reached: " + v->message);
+    ValidationResult ok;
+    ok.ok = true;
+    ok.message = "valid: " + std::to_string(plan.actions.size()) +
+                 (plan.actions.size() == 1 ? " action" : " actions") + ", goals reached";
+    return ok;
+  }
+
+ private:
+  static ValidationResult fail(int action, std::string message) {
+    ValidationResult r;
+    r.ok = false;
+    r.action = action;
+    r.message = std::move(message);
+    return r;
+  }
+
+  static std::string prefix(const PlanAction& a, std::size_t i) {
+    std::string s = "action " + std::to_string(i) + " (" + toString(a.type) + ", step " + std::to_string(a.step);
+    if (a.type != ActionType::Transit && !a.object.empty()) s += ", " + a.object;
+    return s + "): ";
+  }
+
+  int robotIndex(const std::string& name) const {
+    for (std::size_t i = 0; i < p_.robots.size(); ++i)
+      if (p_.robots[i].name == name) return static_cast<int>(i);
+    return -1;
+  }
+  int objectIndex(const std::string& name) const {
+    for (std::size_t i = 0; i < p_.objects.size(); ++i)
+      if (p_.objects[i].name == name) return static_cast<int>(i);
+    return -1;
+  }
+  int holderOf(int object) const {
+    for (std::size_t r = 0; r < robots_.size(); ++r)
+      if (robots_[r].held == object) return static_cast<int>(r);
+    return -1;
+  }
+
+  Eigen::Vector3d base(int r) const { return robots_[r].q.head<3>(); }
+  BodyId objectBody(int o) const { return ps_.object_bodies[o]; }
+  const std::string& name(BodyId b) const { return ps_.scene.bodyName(b); }
+
+  // Moves robot r's base (and what it carries) to q.
+  void setBase(int r, const Eigen::Vector3d& q) {
+    RobotState& s = robots_[r];
+    s.q.head<3>() = q;
+    ps_.scene.setRobotConfiguration(s.id, s.q);
+    if (s.held >= 0) {
+      poses_[s.held] = geometry::poseFromPlanar(q.x(), q.y(), q.z()) * s.X_BO;
+      ps_.scene.setBodyPose(objectBody(s.held), poses_[s.held]);
+    }
+  }
+
+  void hold(int r, int o, const Isometry3d& X_BO, const std::string& grasp) {
+    RobotState& s = robots_[r];
+    s.held = o;
+    s.X_BO = X_BO;
+    s.grasp = grasp;
+    const BodyId carried = objectBody(o);
+    for (BodyId link : ps_.scene.robotBodies(s.id)) {
+      if (ps_.scene.isCollisionAllowed(carried, link)) continue;
+      ps_.scene.allowCollision(carried, link);
+      s.allowed_pairs.emplace_back(carried, link);
+    }
+    setBase(r, base(r));
+  }
+
+  void release(int r) {
+    RobotState& s = robots_[r];
+    for (const auto& [a, b] : s.allowed_pairs) ps_.scene.allowCollision(a, b, false);
+    s.allowed_pairs.clear();
+    s.held = -1;
+    s.X_BO = Isometry3d::Identity();
+    s.grasp.clear();
+  }
+
+  void setObjectPose(int o, const Isometry3d& X_WO) {
+    poses_[o] = X_WO;
+    ps_.scene.setBodyPose(objectBody(o), X_WO);
+  }
+
+  std::optional<Violation> outsideFloor(BodyId b) const {
+    const geometry::Aabb box = ps_.scene.bodyBounds(b);
+    if (box.min_m.x() < p_.floor_min_m.x() - kFloorTolerance_m || box.min_m.y() < p_.floor_min_m.y() - kFloorTolerance_m ||
+        box.max_m.x() > p_.floor_max_m.x() + kFloorTolerance_m || box.max_m.y() > p_.floor_max_m.y() + kFloorTolerance_m)
+      return Violation{"'" + name(b) + "' leaves the floor (x " + fmt(box.min_m.x(), 3) + ".." + fmt(box.max_m.x(), 3) +
+                       ", y " + fmt(box.min_m.y(), 3) + ".." + fmt(box.max_m.y(), 3) + " m)"};
+    return std::nullopt;
+  }
+
+  // Any FCL contact of `b` with a body it may collide with.
+  std::optional<Violation> collides(BodyId b) const {
+    for (const geometry::CollisionPair& c : ps_.scene.findCollisions(b)) {
+      const BodyId other = c.a == b ? c.b : c.a;
+      return Violation{"'" + name(b) + "' collides with '" + name(other) + "'"};
+    }
+    return std::nullopt;
+  }
+
+  // Contacts of `b` deeper than the resting tolerance.
+  std::optional<Violation> penetrates(BodyId b) const {
+    for (const geometry::CollisionPair& c : ps_.scene.findCollisions(b)) {
+      const BodyId other = c.a == b ? c.b : c.a;
+      const double d = ps_.scene.distance(b, other).distance_m;
+      if (d < -kContactTolerance_m)
+        return Violation{"'" + name(b) + "' penetrates '" + name(other) + "' by " + fmt(-d * 1000.0, 1) + " mm"};
+    }
+    return std::nullopt;
+  }
+
+  // Robot r (and its carried object) at its current base: inside the floor, collision-free.
+  std::optional<Violation> robotState(int r) const {
+    const RobotState& s = robots_[r];
+    for (BodyId b : ps_.scene.robotBodies(s.id))
+      if (auto v = outsideFloor(b)) return v;
+    for (BodyId b : ps_.scene.robotBodies(s.id))
+      if (auto v = collides(b)) return v;
+    if (s.held >= 0) {
+      if (auto v = outsideFloor(objectBody(s.held))) return Violation{"carried " + v->message};
+      if (auto v = collides(objectBody(s.held))) return Violation{"carried " + v->message};
+    }
+    return std::nullopt;
+  }
+
+  // reach_m is how far beyond its footprint a footprint robot reaches, in the plane: the distance
+  // is measured with the object moved vertically to the middle of the robot's height.
+  std::optional<Violation> withinReach(int r, int o, const char* verb) {
+    const std::vector<BodyId>& links = ps_.scene.robotBodies(robots_[r].id);
+    const BodyId body = objectBody(o);
+    const bool planar = p_.robots[r].kind == RobotKind::PlanarFootprint && !links.empty();
+    if (planar) {
+      const geometry::Aabb robot = ps_.scene.bodyBounds(links.front()), object = ps_.scene.bodyBounds(body);
+      Isometry3d X = poses_[o];
+      X.translation().z() += (robot.min_m.z() + robot.max_m.z()) / 2 - (object.min_m.z() + object.max_m.z()) / 2;
+      ps_.scene.setBodyPose(body, X);
+    }
+    double d = std::numeric_limits<double>::infinity();
+    for (BodyId b : links) d = std::min(d, ps_.scene.distance(b, body).distance_m);
+    if (planar) ps_.scene.setBodyPose(body, poses_[o]);
+    const double reach = p_.robots[r].reach_m;
+    if (d > reach + kReachTolerance_m)
+      return Violation{"out of reach: the robot is " + fmt(d, 3) + " m from " + p_.objects[o].name + " at " +
+                       xyz(poses_[o]) + ", it reaches " + fmt(reach, 3) + " m to " + verb};
+    return std::nullopt;
+  }
+
+  // Does object o rest at X_WO on the floor, a region or a container's inner bottom? With
+  // `obstacle_tops`, also on the top of a static obstacle (its bounding box) under its center.
+  bool rests(int o, const Isometry3d& X_WO, bool obstacle_tops = false) const {
+    const double bottom = geometry::boundsOf(p_.objects[o].shape, X_WO).min_m.z();
+    const Vector2d c = X_WO.translation().head<2>();
+    if (std::abs(bottom) <= kRestTolerance_m) return true;
+    for (const Region& g : p_.regions)
+      if (std::abs(bottom - g.z_m) <= kRestTolerance_m && pointInPolygon(c, g.polygon_W_m)) return true;
+    for (const Container& k : p_.containers)
+      if (std::abs(bottom - k.innerBottomZ_m()) <= kRestTolerance_m && pointInPolygon(c, k.innerPolygon_W())) return true;
+    if (obstacle_tops) {
+      for (const Obstacle& ob : p_.obstacles) {
+        const geometry::Aabb box = geometry::boundsOf(ob.shape, ob.X_WO);
+        if (std::abs(bottom - box.max_m.z()) <= kRestTolerance_m && (c.array() >= box.min_m.head<2>().array()).all() &&
+            (c.array() <= box.max_m.head<2>().array()).all())
+          return true;
+      }
+    }
+    return false;
+  }
+
+  // Object o put at X_WO: inside the floor, touching but not penetrating anything, resting.
+  std::optional<Violation> objectAt(int o, const Isometry3d& X_WO) {
+    setObjectPose(o, X_WO);
+    if (auto v = outsideFloor(objectBody(o))) return v;
+    if (auto v = penetrates(objectBody(o))) return v;
+    if (!rests(o, X_WO))
+      return Violation{p_.objects[o].name + " at " + xyz(X_WO) +
+                       " does not rest on the floor, a region or a container (its bottom is at z = " +
+                       fmt(geometry::boundsOf(p_.objects[o].shape, X_WO).min_m.z(), 3) + " m)"};
+    return std::nullopt;
+  }
+
+  // Checks the motion of robot r along `path` at the validation resolution, and moves it there.
+  std::optional<Violation> move(int r, const std::vector<Eigen::Vector3d>& path) {
+    if (path.empty()) return Violation{"empty path"};
+    for (std::size_t i = 0; i < path.size(); ++i)
+      if (!path[i].allFinite()) return Violation{"path[" + std::to_string(i) + "] is not finite"};
+    if (!sameBase(path.front(), base(r)))
+      return Violation{"the path starts at " + xyt(path.front()) + " but the robot is at " + xyt(base(r))};
+    setBase(r, path.front());
+    if (auto v = robotState(r)) return Violation{"at waypoint 0, " + v->message};
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const Eigen::Vector3d& a = path[i];
+      const Eigen::Vector3d& b = path[i + 1];
+      const double dtheta = wrapAngle(b.z() - a.z());
+      const double dist = (b.head<2>() - a.head<2>()).norm();
+      const double n = std::max({1.0, std::ceil(dist / options_.step_m), std::ceil(std::abs(dtheta) / options_.step_rad)});
+      const long long steps = static_cast<long long>(n);
+      for (long long k = 1; k <= steps; ++k) {
+        const double t = static_cast<double>(k) / n;
+        Eigen::Vector3d q;
+        q.head<2>() = a.head<2>() + t * (b.head<2>() - a.head<2>());
+        q.z() = a.z() + t * dtheta;
+        setBase(r, q);
+        if (auto v = robotState(r)) {
+          const std::string at = k == steps ? "at waypoint " + std::to_string(i + 1)
+                                            : "at waypoint " + std::to_string(i) + " + " + fmt(t, 2) + " of the segment";
+          return Violation{at + ", " + v->message};
+        }
+      }
+    }
+    setBase(r, path.back());
+    return std::nullopt;
+  }
+
+  std::optional<Violation> apply(const PlanAction& a) {
+    const int r = robotIndex(a.robot);
+    if (r < 0) return Violation{"unknown robot '" + a.robot + "'"};
+    const Robot& robot = p_.robots[r];
+    if (robot.model->baseType() != geometry::BaseType::Planar)
+      return Violation{"robot '" + robot.name +
+                       "' has a fixed base: plans are validated for planar-base robots only"};
+    RobotState& s = robots_[r];
+    int o = -1;
+    if (a.type != ActionType::Transit) {
+      o = objectIndex(a.object);
+      if (o < 0) return Violation{"unknown object '" + a.object + "'"};
+    }
+    const auto needsEmptyHands = [&]() -> std::optional<Violation> {
+      if (s.held >= 0) return Violation{"the robot holds " + p_.objects[s.held].name};
+      return std::nullopt;
+    };
+    const auto atCurrentBase = [&]() -> std::optional<Violation> {
+      if (!a.base.allFinite()) return Violation{"base is not finite"};
+      if (!sameBase(a.base, base(r)))
+        return Violation{"base " + xyt(a.base) + " is not where the robot is, " + xyt(base(r))};
+      return std::nullopt;
+    };
+    const auto atCurrentPose = [&]() -> std::optional<Violation> {
+      if (const int h = holderOf(o); h >= 0) return Violation{p_.objects[o].name + " is held by " + p_.robots[h].name};
+      if (!finitePose(a.X_WO)) return Violation{"X_WO is not finite"};
+      if (!samePose(a.X_WO, poses_[o]))
+        return Violation{p_.objects[o].name + " is not at X_WO " + xyz(a.X_WO) + ": it is at " + xyz(poses_[o]) +
+                         (a.X_WO.translation().isApprox(poses_[o].translation(), kSameTolerance) ? " (rotated)" : "")};
+      return std::nullopt;
+    };
+    const auto holdsIt = [&]() -> std::optional<Violation> {
+      if (s.held != o)
+        return Violation{"the robot does not hold " + p_.objects[o].name +
+                         (s.held >= 0 ? " (it holds " + p_.objects[s.held].name + ")" : "")};
+      if (!samePose(a.X_BO, s.X_BO))
+        return Violation{"X_BO " + xyz(a.X_BO) + " is not the carried pose of the pick, " + xyz(s.X_BO)};
+      if (!a.grasp.empty() && !s.grasp.empty() && a.grasp != s.grasp)
+        return Violation{"grasp '" + a.grasp + "' is not the grasp of the pick, '" + s.grasp + "'"};
+      return std::nullopt;
+    };
+
+    switch (a.type) {
+      case ActionType::Transit:
+        if (auto v = needsEmptyHands()) return v;
+        return move(r, a.path);
+
+      case ActionType::Transfer:
+        if (auto v = holdsIt()) return v;
+        return move(r, a.path);
+
+      case ActionType::Pick: {
+        if (auto v = needsEmptyHands()) return v;
+        if (auto v = atCurrentBase()) return v;
+        if (auto v = atCurrentPose()) return v;
+        const Object& obj = p_.objects[o];
+        if (static_cast<int>(obj.hands) > robot.hands)
+          return Violation{obj.name + " needs " + std::to_string(static_cast<int>(obj.hands)) + " hands, the robot has " +
+                           std::to_string(robot.hands)};
+        if (auto v = withinReach(r, o, "pick it")) return v;
+        if (!finitePose(a.X_BO)) return Violation{"X_BO is not finite"};
+        hold(r, o, a.X_BO, a.grasp);
+        if (auto v = collides(objectBody(o))) return Violation{"once lifted to X_BO, " + v->message};
+        return std::nullopt;
+      }
+
+      case ActionType::Place: {
+        if (auto v = holdsIt()) return v;
+        if (auto v = atCurrentBase()) return v;
+        if (!finitePose(a.X_WO)) return Violation{"X_WO is not finite"};
+        release(r);
+        if (auto v = objectAt(o, a.X_WO)) return Violation{"placed at X_WO, " + v->message};
+        if (auto v = withinReach(r, o, "place it")) return v;
+        return std::nullopt;
+      }
+
+      case ActionType::Push: {
+        if (auto v = needsEmptyHands()) return v;
+        if (auto v = atCurrentBase()) return v;
+        if (auto v = atCurrentPose()) return v;
+        if (!finitePose(a.X_WO_to)) return Violation{"X_WO_to is not finite"};
+        if (auto v = robotState(r)) return Violation{"at the push base, " + v->message};
+        if (auto v = withinReach(r, o, "push it")) return v;
+        return sweep(o, a.X_WO, a.X_WO_to);
+      }
+    }
+    return Violation{"unknown action type"};
+  }
+
+  // Object o slid in a straight line (rotation slerped) from `from` to `to`.
+  std::optional<Violation> sweep(int o, const Isometry3d& from, const Isometry3d& to) {
+    const Eigen::Quaterniond qa(from.linear()), qb(to.linear());
+    const double dist = (to.translation() - from.translation()).norm();
+    const double angle = qa.angularDistance(qb);
+    const double n = std::max({1.0, std::ceil(dist / options_.step_m), std::ceil(angle / options_.step_rad)});
+    const long long steps = static_cast<long long>(n);
+    for (long long k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / n;
+      Isometry3d X = Isometry3d::Identity();
+      X.linear() = qa.slerp(t, qb).toRotationMatrix();
+      X.translation() = from.translation() + t * (to.translation() - from.translation());
+      setObjectPose(o, X);
+      const std::string at = k == steps ? "at X_WO_to " + xyz(to) : "at " + fmt(t, 2) + " of the push";
+      if (auto v = outsideFloor(objectBody(o))) return Violation{at + ", " + v->message};
+      if (auto v = penetrates(objectBody(o))) return Violation{at + ", " + v->message};
+    }
+    // Clutter may stand on furniture without a region: a push slides it along any support.
+    if (!rests(o, to, /*obstacle_tops=*/true))
+      return Violation{p_.objects[o].name + " pushed to " + xyz(to) +
+                       " does not rest on the floor, an obstacle, a region or a container (its bottom is at z = " +
+                       fmt(geometry::boundsOf(p_.objects[o].shape, to).min_m.z(), 3) + " m)"};
+    return std::nullopt;
+  }
+
+  std::optional<Violation> checkGoal(const Goal& g) const {
+    switch (g.kind) {
+      case GoalKind::ObjectIn: {
+        const int o = objectIndex(g.subject);
+        if (o < 0) return Violation{"unknown object '" + g.subject + "'"};
+        if (!objectIn(p_, p_.objects[o], poses_[o], g.target))
+          return Violation{g.subject + " is not in " + g.target + " (it is at " + xyz(poses_[o]) + ")"};
+        return std::nullopt;
+      }
+      case GoalKind::RobotAt:
+      case GoalKind::RobotIn: {
+        const int r = robotIndex(g.subject);
+        if (r < 0) return Violation{"unknown robot '" + g.subject + "'"};
+        if (p_.robots[r].model->baseType() != geometry::BaseType::Planar)
+          return Violation{"robot " + g.subject + " has a fixed base: its base goal cannot be checked"};
+        const Eigen::Vector3d q = base(r);
+        if (g.kind == GoalKind::RobotAt) {
+          if ((q.head<2>() - g.pose_xyt.head<2>()).norm() > g.tolerance.x() ||
+              std::abs(wrapAngle(q.z() - g.pose_xyt.z())) > g.tolerance.y())
+            return Violation{"robot " + g.subject + " is at " + xyt(q) + ", not at " + xyt(g.pose_xyt) + " within " +
+                             fmt(g.tolerance.x(), 3) + " m, " + fmt(g.tolerance.y(), 3) + " rad"};
+          return std::nullopt;
+        }
+        const Region* region = p_.findRegion(g.target);
+        if (!region) return Violation{"robot " + g.subject + " should be in '" + g.target + "', which is not a region"};
+        if (!pointInPolygon(q.head<2>(), region->polygon_W_m))
+          return Violation{"robot " + g.subject + " at " + xyt(q) + " is not in " + g.target};
+        return std::nullopt;
+      }
+      case GoalKind::Fact:
+        return Violation{"fact goal " + g.fact + " cannot be checked: fact goals need the PDDL layer"};
+    }
+    return Violation{"unknown goal kind"};
+  }
+
+  const Problem& p_;
+  ValidationOptions options_;
+  ProblemScene ps_;
+  std::vector<RobotState> robots_;
+  std::vector<Isometry3d> poses_;  // current object poses (held objects: their carried pose)
+};
+
+}  // namespace
+
+ValidationResult validatePlan(const Problem& problem, const Plan& plan, const ValidationOptions& options) {
+  Validator v(problem, options);
+  return v.run(plan);
+}
+
+}  // namespace weave
