@@ -59,3 +59,26 @@ weave_add_test(encoder_tests
   DEPS weave_encoder)
 
 weave_add_test(planar_motion_tests SOURCES geometry/planar_motion_test.cpp DEPS weave_geometry)
+
+weave_add_test(solver_tests
+  SOURCES
+    solver/plan_io_test.cpp
+    solver/validate_test.cpp
+    solver/refinement_loop_test.cpp
+    solver/solve_test.cpp
+  DEPS weave_solver)
+
+# weave solve and validate from the command line: exit codes, files written, plans validated.
+foreach(example scenario1_n3 scenario2 scenario3)
+  add_test(NAME cli.solve.${example}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                   ${PROJECT_SOURCE_DIR}/examples/tidyup/${example}.yaml 0)
+endforeach()
+add_test(NAME cli.solve.unreachable_container
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                 ${PROJECT_SOURCE_DIR}/examples/tidyup/unreachable_container.yaml 1)
+add_test(NAME cli.solve.bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                 ${malformed_dir}/object_in_obstacle.yaml 2)
+add_test(NAME cli.validate.tampered COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_tampered_plan.sh $<TARGET_FILE:weave>
+         ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n2.yaml)

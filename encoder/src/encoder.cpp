@@ -105,6 +105,7 @@ struct Encoder::Impl {
     std::vector<Lit> push;          // [push]
     std::vector<Lit> go;            // [c]
     Lit noop = kNone;
+    Lit detour = kNone;             // a Go to a non-goal configuration is allowed
     std::vector<Lit> target;        // [c], lazily
     std::vector<Lit> act;           // [o], lazily: o is moved or pushed
   };
@@ -124,6 +125,8 @@ struct Encoder::Impl {
   void encodeStateConflict(const ConfigConflict& cc, int t);
   void encodeTransitConflict(const ConfigConflict& cc, int t);
   void encodeBlock(const MotionBlock& b, int t);
+  void encodeDetourGate(int t);
+  void addDetourSource(const MotionBlock& b);
   Lit goal(int k);
   DiscretePlan decode(int k) const;
   int lowerBound() const;
@@ -150,6 +153,16 @@ struct Encoder::Impl {
   std::vector<Step> steps;
   std::map<int, Lit> goals;
   std::map<std::array<int, 5>, Lit> transfer_sides;
+
+  // Go(c) to a configuration that is not a goal is only a detour around a blocked transit, which
+  // helps only where some transit block starts (proof in docs/encoding.md). Step t's detour
+  // literal requires the robot to stand at such a source before the step. Sources grow as blocks
+  // are learned, and a clause cannot grow: each version of the source set gets its own clause,
+  // relaxed by its own literal, and solve() assumes only the newest relaxation literal false.
+  std::vector<bool> is_source;   // [c]
+  std::vector<int> sources;
+  Lit relax = kNone;
+  std::vector<bool> is_goal_config;  // [c]
 };
 
 Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o)
@@ -196,6 +209,10 @@ Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o
     }
   }
   config_conflicts = task.config_conflicts;
+  is_source.assign(task.num_configs, false);
+  is_goal_config.assign(task.num_configs, false);
+  for (int c : task.goal_configs) is_goal_config[c] = true;
+  relax = s.newBool(name("Relax", {{'v', 0}}));
   encodeState();
 }
 
@@ -316,10 +333,15 @@ void Encoder::Impl::encodeStep() {
     s.addClause({~st.push[q], cur.loc[p.object][p.to]});
     s.addClause({~st.push[q], cur.conf[p.config]});
   }
+  st.detour = s.newBool(name("Detour", {{'t', t}}));
   for (int c = 0; c < task.num_configs; ++c) {
     s.addClause({~st.go[c], cur.conf[c]});
     // With noops available, going where the robot already is would only duplicate them.
     if (opt.allow_noop) s.addClause({~st.go[c], ~prev.conf[c]});
+    if (is_goal_config[c]) continue;
+    // Without noops, a Go to where the robot stands pads the plan.
+    if (opt.allow_noop) s.addClause({~st.go[c], st.detour});
+    else s.addClause({~st.go[c], st.detour, prev.conf[c]});
   }
   if (opt.allow_noop) {
     for (int c = 0; c < task.num_configs; ++c) s.addClause({~st.noop, ~prev.conf[c], cur.conf[c]});
@@ -337,8 +359,15 @@ void Encoder::Impl::encodeStep() {
     }
   steps.push_back(std::move(st));
 
+  encodeDetourGate(t);
   for (const ConfigConflict& cc : config_conflicts) encodeTransitConflict(cc, t);
   for (const MotionBlock& b : blocks) encodeBlock(b, t);
+}
+
+void Encoder::Impl::encodeDetourGate(int t) {
+  std::vector<Lit> c{~step(t).detour, relax};
+  for (int f : sources) c.push_back(states[t - 1].conf[f]);
+  s.addClause(c);
 }
 
 Lit Encoder::Impl::target(int t, int c) {
@@ -422,6 +451,14 @@ void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
   }
   for (const Placed& p : b.blockers) clause.push_back(~prev.loc[p.object][p.placement]);
   s.addClause(clause);
+}
+
+void Encoder::Impl::addDetourSource(const MotionBlock& b) {
+  if (b.carried_object >= 0 || b.from == b.to || is_source[b.from]) return;
+  is_source[b.from] = true;
+  sources.push_back(b.from);
+  relax = s.newBool(name("Relax", {{'v', static_cast<int>(sources.size())}}));
+  for (int t = 1; t <= horizon(); ++t) encodeDetourGate(t);
 }
 
 Lit Encoder::Impl::goal(int k) {
@@ -537,7 +574,7 @@ SolveOutcome Encoder::solve(int horizon, std::chrono::steady_clock::time_point d
   stats_.variables = impl_->s.numVars();
 
   const auto start = std::chrono::steady_clock::now();
-  const SmtResult r = impl_->s.solve({g}, deadline);
+  const SmtResult r = impl_->s.solve({g, ~impl_->relax}, deadline);
   SolveOutcome out;
   out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.solver_calls;
@@ -565,6 +602,7 @@ void Encoder::addMotionBlock(const MotionBlock& block) {
   for (const Placed& p : block.blockers) validatePlaced(task, p, "motion block blocker");
   impl_->blocks.push_back(block);
   for (int t = 1; t <= impl_->horizon(); ++t) impl_->encodeBlock(block, t);
+  impl_->addDetourSource(block);
   ++stats_.learned_constraints;
   stats_.variables = impl_->s.numVars();
 }
@@ -587,7 +625,7 @@ std::string Encoder::toSmtLib2(int horizon) {
   const Lit g = impl_->goal(horizon);
   stats_.horizon = impl_->horizon();
   stats_.variables = impl_->s.numVars();
-  return impl_->s.toSmtLib2({g});
+  return impl_->s.toSmtLib2({g, ~impl_->relax});
 }
 
 }  // namespace weave::encoder

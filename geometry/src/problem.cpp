@@ -62,7 +62,6 @@ bool pointInPolygon(const Vector2d& p, const std::vector<Vector2d>& polygon) {
 }
 
 bool objectIn(const Problem& problem, const Object& object, const Isometry3d& X_WO, const std::string& target) {
-  constexpr double kRestTolerance_m = 0.01;
   const double bottom_z = geometry::boundsOf(object.shape, X_WO).min_m.z();
   const Vector2d center = X_WO.translation().head<2>();
   if (const Region* r = problem.findRegion(target))

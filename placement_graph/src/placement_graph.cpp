@@ -49,6 +49,9 @@ class Builder {
     if (robot.kind != RobotKind::PlanarFootprint)
       throw UnsupportedProblem("robot '" + robot.name +
                                "' is a URDF robot; weave solve plans for planar footprint robots for now");
+    for (const Goal& goal : problem_.goals)
+      if (goal.kind == GoalKind::Fact)
+        throw UnsupportedProblem("goal fact " + goal.fact + " needs the PDDL layer, which weave solve does not have yet");
     robot_ = &robot;
     footprint_ = *robot.model->footprint();
     front_m_ = frontExtent(footprint_);
@@ -88,6 +91,12 @@ class Builder {
     return m;
   }
 
+  bool hasGoal(const std::string& object) const {
+    for (const Goal& goal : problem_.goals)
+      if (goal.kind == GoalKind::ObjectIn && goal.subject == object) return true;
+    return false;
+  }
+
   int addConfig(PlacementGraph& g, const PlanarConfig& q, const std::string& label) {
     const auto key = std::make_tuple(std::lround(q.x() * 1e5), std::lround(q.y() * 1e5),
                                      std::lround(geometry::wrapAngle(q.z()) * 1e5));
@@ -118,8 +127,11 @@ class Builder {
     return ok;
   }
 
-  // Base pose facing the object at X_WO from grasp side k, nearest first within reach.
-  std::optional<PlanarConfig> accessConfig(const Extents& e, const Isometry3d& X_WO, int k) {
+  // Base pose facing the object at X_WO from grasp side k, nearest first within reach. With
+  // `carried`, the pose must also be free while holding the object (the carrying robot keeps a
+  // larger clearance margin, so a pose that is only just free would not be a transfer's end).
+  std::optional<PlanarConfig> accessConfig(const Extents& e, const Isometry3d& X_WO, int k,
+                                           const std::optional<geometry::CarriedBody>& carried = std::nullopt) {
     const double theta = yawOf(X_WO) + k * M_PI / 2;
     const double h = (k % 2 == 0) ? e.hx : e.hy;
     const Vector2d dir(std::cos(theta), std::sin(theta));
@@ -127,7 +139,7 @@ class Builder {
     for (double d = front_m_ + h + options_.approach_gap_m; d <= front_m_ + h + robot_->reach_m + 1e-9; d += 0.02) {
       const Vector2d base = p - d * dir;
       const PlanarConfig q(base.x(), base.y(), theta);
-      if (planner_->isValid(q, {}, std::nullopt)) return q;
+      if (planner_->isValid(q, {}, std::nullopt) && (!carried || planner_->isValid(q, {}, carried))) return q;
     }
     return std::nullopt;
   }
@@ -139,10 +151,14 @@ class Builder {
     og.placement_body.push_back(planner_->addPlacementBody(
         problem_.objects[object].name + "@p" + std::to_string(p), {{problem_.objects[object].shape, Isometry3d::Identity()}}, X_WO));
     const Extents e = extentsOf(problem_.objects[object].shape);
-    for (int k = 0; k < 4; ++k) {
-      if (const auto q = accessConfig(e, X_WO, k)) {
+    // Clutter without a goal is only ever pushed aside, never grasped.
+    const bool graspable = !problem_.objects[object].clutter || !g.task.objects[object].goal_placements.empty() ||
+                           hasGoal(problem_.objects[object].name);
+    for (int k = 0; k < 4 && graspable; ++k) {
+      const int grasp = og.symmetric ? 0 : k;
+      if (const auto q = accessConfig(e, X_WO, k, g.carried(object, grasp))) {
         const int c = addConfig(g, *q, "access " + problem_.objects[object].name + "@p" + std::to_string(p) + " side" + std::to_string(k));
-        g.task.accesses.push_back(Access{object, p, og.symmetric ? 0 : k, c, 1.0});
+        g.task.accesses.push_back(Access{object, p, grasp, c, 1.0});
       }
     }
     g.task.objects[object].num_placements = p + 1;
@@ -264,7 +280,7 @@ class Builder {
       }
       if (!clear) continue;
       int accesses = 0;
-      for (int k = 0; k < 4; ++k) accesses += accessConfig(e, X, k) ? 1 : 0;
+      for (int k = 0; k < 4; ++k) accesses += accessConfig(e, X, k, g.carried(o, g.objects[o].symmetric ? 0 : k)) ? 1 : 0;
       if (accesses == 0) continue;
       addPlacement(g, o, X, "intermediate", -1);
       ++added;
@@ -273,15 +289,19 @@ class Builder {
 
   void addPushes(PlacementGraph& g, int o, const Extents& e) {
     const Isometry3d X0 = problem_.objects[o].X_WO_initial;
-    for (int k = 0; k < 4; ++k) {
+    // Four directions, a short and a long push each: a short push can leave the object where it
+    // blocks the way on.
+    for (int i = 0; i < 8; ++i) {
+      const int k = i % 4;
+      const double distance = options_.push_distance_m * (i < 4 ? 1.0 : 2.0);
       const double psi = k * M_PI / 2;
       const Vector2d dir(std::cos(psi), std::sin(psi));
       Isometry3d X1 = X0;
-      X1.translation().head<2>() += options_.push_distance_m * dir;
+      X1.translation().head<2>() += distance * dir;
       bool ok = true;
       for (double s = 0.25; s <= 1.0 + 1e-9 && ok; s += 0.25) {
         Isometry3d Xs = X0;
-        Xs.translation().head<2>() += s * options_.push_distance_m * dir;
+        Xs.translation().head<2>() += s * distance * dir;
         ok = objectPoseValid(o, Xs);
       }
       if (!ok) continue;
@@ -289,7 +309,7 @@ class Builder {
       const Vector2d base = X0.translation().head<2>() - (front_m_ + std::max(h, e.radius_xy) + options_.approach_gap_m) * dir;
       const PlanarConfig q(base.x(), base.y(), psi);
       if (!planner_->isValid(q, {}, std::nullopt)) continue;
-      const int c = addConfig(g, q, "push " + problem_.objects[o].name + " dir" + std::to_string(k));
+      const int c = addConfig(g, q, "push " + problem_.objects[o].name + " dir" + std::to_string(k) + (i < 4 ? " short" : " long"));
       const int to = addPlacement(g, o, X1, "pushed", -1);
       g.task.pushes.push_back({o, 0, to, c, 1.0});
       push_sweeps_.push_back({o, to, X0, X1});
@@ -445,6 +465,19 @@ class Builder {
   }
 
   void findInfeasibility(PlacementGraph& g) {
+    {
+      std::vector<int> present, colliding;
+      for (std::size_t o = 0; o < g.objects.size(); ++o) present.push_back(g.objects[o].placement_body[0]);
+      if (!planner_->isValid(g.configs[g.task.start_config].q, present, std::nullopt, &colliding)) {
+        std::string names;
+        for (int b : colliding)
+          for (std::size_t o = 0; o < g.objects.size(); ++o)
+            if (g.objects[o].placement_body[0] == b) names += " '" + problem_.objects[o].name + "'";
+        g.infeasible_reason = "robot '" + robot_->name + "' starts closer than the planner's clearance margin to" +
+                              (names.empty() ? std::string(" the static world or the floor's edge") : names);
+        return;
+      }
+    }
     bool robot_goal = false;
     for (const Goal& goal : problem_.goals) robot_goal = robot_goal || goal.kind == GoalKind::RobotAt || goal.kind == GoalKind::RobotIn;
     if (robot_goal && g.task.goal_configs.empty()) {

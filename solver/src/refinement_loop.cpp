@@ -184,6 +184,19 @@ LoopResult runRefinementLoop(const encoder::DiscreteTask& task, MotionOracle& or
     stats.learned_per_candidate.push_back(learned);
     log("horizon " + std::to_string(k) + ": candidate " + std::to_string(stats.candidates) + " with " +
         std::to_string(outcome.plan.steps.size()) + " steps, " + std::to_string(learned) + " constraints learned");
+    if (options.log && options.verbose_learning) {
+      for (const auto& b : ref.blocks) {
+        std::string line = "  learned: motion " + std::to_string(b.from) + " -> " + std::to_string(b.to);
+        if (b.carried_object >= 0)
+          line += " carrying " + task.objects[b.carried_object].name + " (grasp " + std::to_string(b.carried_grasp) + ")";
+        line += b.blockers.empty() ? " impossible" : " blocked by";
+        for (const Placed& p : b.blockers) line += " " + task.objects[p.object].name + "@p" + std::to_string(p.placement);
+        log(line);
+      }
+      for (const auto& c : ref.conflicts)
+        log("  learned: configuration " + std::to_string(c.config) + " collides with " +
+            task.objects[c.placed.object].name + "@p" + std::to_string(c.placed.placement));
+    }
     if (learned == 0) {
       result.status = LoopStatus::Found;
       result.plan = outcome.plan;

@@ -18,7 +18,6 @@ using geometry::wrapAngle;
 
 constexpr double kSameTolerance = 1e-6;  // m and rad: "the same" pose or base
 constexpr double kReachTolerance_m = 1e-6;
-constexpr double kRestTolerance_m = 0.01;  // as objectIn()
 constexpr double kFloorTolerance_m = 1e-9;
 
 std::string fmt(double v, int digits) {

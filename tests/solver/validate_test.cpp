@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "weave/solver/plan.h"
 
@@ -93,6 +92,11 @@ PlanAction place(int step, const std::string& object, const Eigen::Vector3d& bas
   return a;
 }
 
+bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 Isometry3d at(double x, double y, double z, double yaw = 0.0) { return poseFromXyzRpy({x, y, z}, {0, 0, yaw}); }
 
 // Carried in front of the robot, its bottom at the carry height 0.25.
@@ -133,8 +137,8 @@ TEST_F(ValidateTest, TransitThroughAWall) {
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.action, 0);
   // The robot's edge reaches the wall's face (x = 1.575) when its center is at x = 1.425.
-  EXPECT_TRUE(std::regex_search(v.message, std::regex(R"(^action 0 \(transit, step 1\): at waypoint 1 \+ 0\.6\d of the segment, 'bot/base' collides with 'wall'$)")))
-      << v.message;
+  EXPECT_TRUE(startsWith(v.message, "action 0 (transit, step 1): at waypoint 1 + 0.64 of the segment, ")) << v.message;
+  EXPECT_TRUE(endsWith(v.message, ", 'bot/base' collides with 'wall'")) << v.message;
 }
 
 TEST_F(ValidateTest, PathMustStartAtTheCurrentBase) {
@@ -220,8 +224,10 @@ TEST_F(ValidateTest, TransferCollidesOnlyBecauseOfTheCarriedObject) {
   v = validatePlan(p, plan);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.action, 2);
-  EXPECT_TRUE(std::regex_search(v.message, std::regex(R"(^action 2 \(transfer, step 1, box1\): at waypoint 0 \+ 0\.\d\d of the segment, carried 'box1' collides with 'post'$)")))
+  // The box's corner reaches the post (x = 1.55) when the robot is at x = 1.5.
+  EXPECT_TRUE(startsWith(v.message, "action 2 (transfer, step 1, box1): at waypoint 0 + 0.53 of the segment, "))
       << v.message;
+  EXPECT_TRUE(endsWith(v.message, ", carried 'box1' collides with 'post'")) << v.message;
 }
 
 TEST_F(ValidateTest, TransferMustKeepThePicksCarriedPose) {
@@ -305,8 +311,8 @@ goals:
   const ValidationResult v = validatePlan(p, plan);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.action, 0);
-  EXPECT_TRUE(std::regex_search(v.message, std::regex(R"(at waypoint 0 \+ 0\.5\d of the segment, 'bot/base' collides with 'sheet')")))
-      << v.message;
+  EXPECT_TRUE(startsWith(v.message, "action 0 (transit, step 1): at waypoint 0 + 0.5")) << v.message;
+  EXPECT_TRUE(endsWith(v.message, " of the segment, 'bot/base' collides with 'sheet'")) << v.message;
 }
 
 TEST_F(ValidateTest, RotationInPlaceIsCheckedAlongTheShorterArc) {

@@ -154,6 +154,9 @@ struct Problem {
   const Obstacle* findObstacle(const std::string& name) const;
 };
 
+// How far an object's lowest point may be from the surface it rests on (goals, validation).
+inline constexpr double kRestTolerance_m = 0.01;
+
 // Is `p` inside the simple polygon (boundary included)?
 bool pointInPolygon(const Vector2d& p, const std::vector<Vector2d>& polygon);
 

@@ -75,6 +75,7 @@ struct LoopOptions {
   Clock::time_point deadline = Clock::time_point::max();
   encoder::EncoderOptions encoder;
   std::function<void(const std::string&)> log;
+  bool verbose_learning = true;  // log every learned constraint
 };
 
 enum class LoopStatus { Found, NoPlanInHorizon, TimeLimit };
