@@ -13,14 +13,22 @@ namespace {
 using geometry::Geometry;
 using geometry::Shape;
 
-// World x, y -> SVG: y flipped (SVG y grows downwards). Units stay meters; the viewBox scales.
+// World x, y -> SVG: y flipped (SVG y grows downwards). SVG user units are millimeters: text
+// renderers that hint glyphs in user units garble fonts a few hundredths of a unit tall.
 struct Pt {
   double x, y;
 };
 
-std::string num(double v) {
+std::string plain(double v) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(4) << (std::abs(v) < 5e-5 ? 0.0 : v);
+  return s.str();
+}
+
+// A length or coordinate in meters, written in millimeters.
+std::string num(double v_m) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1) << (std::abs(v_m) < 5e-5 ? 0.0 : v_m * 1000.0);
   return s.str();
 }
 
@@ -135,7 +143,7 @@ struct Style {
 std::string styleAttributes(const Style& s) {
   std::string a = " fill=\"" + s.fill + "\" stroke=\"" + s.stroke + "\" stroke-width=\"" + num(s.stroke_width) + "\"";
   if (!s.dash.empty()) a += " stroke-dasharray=\"" + s.dash + "\"";
-  if (s.opacity < 1.0) a += " fill-opacity=\"" + num(s.opacity) + "\"";
+  if (s.opacity < 1.0) a += " fill-opacity=\"" + plain(s.opacity) + "\"";
   return a;
 }
 
@@ -343,10 +351,10 @@ std::string planToSvg(const Problem& problem, const Plan* plan) {
   }
   body << "  </g>\n";
 
-  // Labels last, over everything, with a light halo.
+  // Labels last, over everything. (A stroke halo with paint-order is not drawn the same by
+  // every renderer: some paint the stroke over the glyphs.)
   body << "  <g id=\"labels\" font-family=\"sans-serif\" font-size=\"" << num(font)
-       << "\" text-anchor=\"middle\" dominant-baseline=\"middle\" paint-order=\"stroke\" stroke=\"#ffffff\" stroke-width=\""
-       << num(font * 0.18) << "\">\n";
+       << "\" text-anchor=\"middle\" dominant-baseline=\"middle\">\n";
   for (const Label& l : labels)
     body << "    <text x=\"" << num(l.at.x) << "\" y=\"" << num(-l.at.y) << "\" fill=\"" << l.color << "\""
          << (l.bold ? " font-weight=\"bold\"" : "") << ">" << escape(l.text) << "</text>\n";

@@ -568,8 +568,8 @@ TEST_F(ValidateTest, SvgOfTheExamples) {
 
 TEST_F(ValidateTest, SvgViewBoxIsTheFloorWithMargins) {
   const Problem p = load(kRoom);
-  // 3 m x 2 m, margins 5 % of the larger side; y flipped.
-  EXPECT_NE(planToSvg(p, nullptr).find("viewBox=\"-0.1500 -2.1500 3.3000 2.3000\""), std::string::npos);
+  // 3 m x 2 m, margins 5 % of the larger side; y flipped; in millimeters.
+  EXPECT_NE(planToSvg(p, nullptr).find("viewBox=\"-150.0 -2150.0 3300.0 2300.0\""), std::string::npos);
 }
 
 }  // namespace
