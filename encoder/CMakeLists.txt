@@ -1,4 +1,4 @@
-# The discrete model, its incremental SMT encoding and the solver backend (Z3). Z3 stays PRIVATE:
+# The incremental SMT encoding and the solver backend (Z3). Z3 stays PRIVATE:
 # only src/z3_backend.cpp includes z3++.h; everything else talks to SmtBackend.
 pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
 
@@ -6,4 +6,5 @@ weave_add_library(weave_encoder
   SOURCES
     src/encoder.cpp
     src/z3_backend.cpp
+  PUBLIC_DEPS weave_placement_graph
   PRIVATE_DEPS PkgConfig::Z3)

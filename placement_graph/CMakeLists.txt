@@ -2,4 +2,3 @@
 weave_add_library(weave_placement_graph
   SOURCES src/placement_graph.cpp
   PUBLIC_DEPS weave_problem weave_geometry)
-target_include_directories(weave_placement_graph PUBLIC ${PROJECT_SOURCE_DIR}/encoder/include)

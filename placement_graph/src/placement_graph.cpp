@@ -14,8 +14,6 @@
 namespace weave::placement_graph {
 namespace {
 
-using encoder::Access;
-using encoder::Placed;
 using geometry::PlanarConfig;
 
 double yawOf(const Isometry3d& X) { return std::atan2(X.linear()(1, 0), X.linear()(0, 0)); }
@@ -207,7 +205,7 @@ class Builder {
     const Extents e = extentsOf(obj.shape);
     g.objects.emplace_back();
     ObjectGraph& og = g.objects.back();
-    encoder::ObjectDomain dom;
+    ObjectDomain dom;
     dom.name = obj.name;
     dom.hands = static_cast<int>(obj.hands);
     dom.clutter = obj.clutter;
@@ -347,7 +345,7 @@ class Builder {
     const int n = g.task.num_configs;
     std::vector<char> used(n, 0);
     for (const Access& a : g.task.accesses) used[a.config] = 1;
-    for (const encoder::Push& p : g.task.pushes) used[p.config] = 1;
+    for (const Push& p : g.task.pushes) used[p.config] = 1;
     for (int c : g.task.goal_configs) used[c] = 1;
     const PlanarConfig& q0 = g.configs[g.task.start_config].q;
     std::vector<int> order;
@@ -384,7 +382,7 @@ class Builder {
     acc.erase(std::remove_if(acc.begin(), acc.end(), [&](const Access& a) { return gone(a.config); }), acc.end());
     auto& pushes = g.task.pushes;
     std::vector<Sweep> kept_sweeps;
-    std::vector<encoder::Push> kept_pushes;
+    std::vector<Push> kept_pushes;
     for (std::size_t i = 0; i < pushes.size(); ++i)
       if (!gone(pushes[i].config)) {
         kept_pushes.push_back(pushes[i]);
@@ -486,7 +484,7 @@ class Builder {
       return;
     }
     for (std::size_t o = 0; o < g.task.objects.size(); ++o) {
-      const encoder::ObjectDomain& d = g.task.objects[o];
+      const ObjectDomain& d = g.task.objects[o];
       bool has_goal = false;
       for (const Goal& goal : problem_.goals) has_goal = has_goal || (goal.kind == GoalKind::ObjectIn && goal.subject == d.name);
       if (!has_goal) continue;

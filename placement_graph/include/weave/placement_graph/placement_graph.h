@@ -17,7 +17,7 @@
 //   with a placement, and the volume a push sweeps.
 //
 //   PlacementGraph g = buildPlacementGraph(problem, PlacementGraphOptions{});
-//   const encoder::DiscreteTask& task = g.task;
+//   const DiscreteTask& task = g.task;
 //   geometry::PlanarMotionPlanner& planner = *g.planner;   // placement_body[o][p] are its bodies
 #pragma once
 
@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "weave/encoder/discrete_task.h"
+#include "weave/placement_graph/discrete_task.h"
 #include "weave/geometry/planar_motion.h"
 #include "weave/problem/problem.h"
 
@@ -74,7 +74,7 @@ struct ObjectGraph {
 struct PlacementGraph {
   const Problem* problem = nullptr;
   int robot = 0;  // index into problem->robots
-  encoder::DiscreteTask task;
+  DiscreteTask task;
   std::vector<ConfigInfo> configs;    // like task.num_configs
   std::vector<ObjectGraph> objects;   // like problem->objects and task.objects
   std::unique_ptr<geometry::PlanarMotionPlanner> planner;
@@ -82,7 +82,7 @@ struct PlacementGraph {
   // placement); empty when nothing is known.
   std::string infeasible_reason;
 
-  int placementBody(const encoder::Placed& p) const { return objects[p.object].placement_body[p.placement]; }
+  int placementBody(const Placed& p) const { return objects[p.object].placement_body[p.placement]; }
   geometry::CarriedBody carried(int object, int grasp) const {
     return {objects[object].carried_body, objects[object].grasps[grasp].X_BO_carry};
   }
