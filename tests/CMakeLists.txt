@@ -74,6 +74,9 @@ foreach(example scenario1_n3 scenario2 scenario3)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
                    ${PROJECT_SOURCE_DIR}/examples/tidyup/${example}.yaml 0)
 endforeach()
+add_test(NAME cli.solve.full_container
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                 ${PROJECT_SOURCE_DIR}/examples/tidyup/full_container.yaml 1)
 add_test(NAME cli.solve.unreachable_container
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
                  ${PROJECT_SOURCE_DIR}/examples/tidyup/unreachable_container.yaml 1)

@@ -283,6 +283,7 @@ void Encoder::Impl::encodeStep() {
     actions.push_back(st.push[q]);
   }
   for (int c = 0; c < task.num_configs; ++c) {
+    if (!opt.detours && !is_goal_config[c]) continue;
     st.go[c] = s.newBool(name("Go", {{'c', c}, {'t', t}}));
     actions.push_back(st.go[c]);
   }
@@ -335,6 +336,7 @@ void Encoder::Impl::encodeStep() {
   }
   st.detour = s.newBool(name("Detour", {{'t', t}}));
   for (int c = 0; c < task.num_configs; ++c) {
+    if (!has(st.go[c])) continue;
     s.addClause({~st.go[c], cur.conf[c]});
     // With noops available, going where the robot already is would only duplicate them.
     if (opt.allow_noop) s.addClause({~st.go[c], ~prev.conf[c]});
@@ -374,7 +376,7 @@ Lit Encoder::Impl::target(int t, int c) {
   Step& st = step(t);
   if (has(st.target[c])) return st.target[c];
   const Lit x = s.newBool(name("T", {{'c', c}, {'t', t}}));
-  s.addClause({~st.go[c], x});
+  if (has(st.go[c])) s.addClause({~st.go[c], x});
   for (int a : picks_at_config[c]) s.addClause({~st.pick[a], x});
   for (int q : pushes_at_config[c]) s.addClause({~st.push[q], x});
   st.target[c] = x;
@@ -544,7 +546,7 @@ DiscretePlan Encoder::Impl::decode(int k) const {
       found = true;
     }
     for (int c = 0; c < task.num_configs && !found; ++c) {
-      if (!s.value(st.go[c])) continue;
+      if (!has(st.go[c]) || !s.value(st.go[c])) continue;
       ds.kind = DiscreteStep::Kind::Go;
       ds.config = c;
       plan.cost += task.motionCost(conf, c);

@@ -1,6 +1,7 @@
 #include "weave/placement_graph/placement_graph.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <random>
@@ -506,6 +507,54 @@ class Builder {
         g.infeasible_reason = d.goal_placements.empty()
                                   ? "object '" + d.name + "' fits nowhere in its goal target"
                                   : "object '" + d.name + "' cannot be placed at its goal: no base pose within reach is free and reachable";
+        return;
+      }
+    }
+    checkGoalCapacity(g);
+  }
+
+  // Objects that must end in goal placements need distinct spots: if no assignment of objects to
+  // reachable goal poses exists (a bipartite matching; placements at the same pose count as one
+  // spot), no plan exists. A SAT solver would have to discover this pigeonhole at every horizon.
+  void checkGoalCapacity(PlacementGraph& g) {
+    std::map<std::tuple<long, long, long>, int> spot_of_pose;
+    std::vector<std::vector<int>> spots_of;  // per object needing a move: reachable goal spots
+    std::vector<int> objects;
+    for (std::size_t o = 0; o < g.task.objects.size(); ++o) {
+      const ObjectDomain& d = g.task.objects[o];
+      if (d.goal_placements.empty()) continue;
+      std::vector<int> spots;
+      for (int p : d.goal_placements) {
+        const bool reachable = p == d.initial_placement ||
+                               std::any_of(g.task.accesses.begin(), g.task.accesses.end(),
+                                           [&](const Access& a) { return a.object == int(o) && a.placement == p; });
+        if (!reachable) continue;
+        const Vector3d t = g.objects[o].placements[p].X_WO.translation();
+        const auto key = std::make_tuple(std::lround(t.x() * 1e4), std::lround(t.y() * 1e4), std::lround(t.z() * 1e4));
+        auto [it, fresh] = spot_of_pose.emplace(key, static_cast<int>(spot_of_pose.size()));
+        (void)fresh;
+        spots.push_back(it->second);
+      }
+      spots_of.push_back(spots);
+      objects.push_back(static_cast<int>(o));
+    }
+    std::vector<int> owner(spot_of_pose.size(), -1);
+    std::function<bool(int, std::vector<char>&)> augment = [&](int i, std::vector<char>& seen) {
+      for (int sp : spots_of[i]) {
+        if (seen[sp]) continue;
+        seen[sp] = 1;
+        if (owner[sp] < 0 || augment(owner[sp], seen)) {
+          owner[sp] = i;
+          return true;
+        }
+      }
+      return false;
+    };
+    for (std::size_t i = 0; i < spots_of.size(); ++i) {
+      std::vector<char> seen(spot_of_pose.size(), 0);
+      if (!augment(static_cast<int>(i), seen)) {
+        g.infeasible_reason = "the goal targets cannot hold every object within reach: no free reachable spot is left for '" +
+                              g.task.objects[objects[i]].name + "'";
         return;
       }
     }

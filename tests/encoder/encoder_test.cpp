@@ -284,10 +284,17 @@ struct Builder {
 
 // --- helpers to drive the encoder -------------------------------------------------------------
 
+// The simulator implements the whole discrete semantics, Go steps to any configuration included.
+EncoderOptions fullSemantics() {
+  EncoderOptions o;
+  o.detours = true;
+  return o;
+}
+
 struct Session {
   std::unique_ptr<SmtBackend> backend = makeZ3Backend();
   std::unique_ptr<Encoder> enc;
-  Session(const DiscreteTask& task, EncoderOptions opt = {}) : enc(std::make_unique<Encoder>(task, *backend, opt)) {}
+  Session(const DiscreteTask& task, EncoderOptions opt = fullSemantics()) : enc(std::make_unique<Encoder>(task, *backend, opt)) {}
   SolveOutcome solve(int k) { return enc->solve(k, later()); }
 };
 
@@ -352,7 +359,7 @@ TEST(Encoder, OrderMattersWhenAPlacementConflictsWithAGoal) {
   b.accessEveryPlacement(A);
   b.placementConflict({A, 0}, {B, 1});
   for (bool counting : {true, false}) {
-    EncoderOptions opt;
+    EncoderOptions opt = fullSemantics();
     opt.counting_bounds = counting;
     Session r(b.t, opt);
     EXPECT_EQ(r.enc->lowerBound(), 2);
@@ -592,7 +599,7 @@ TEST(Encoder, NoNoopsMeansExactlyKSteps) {
   Builder b;
   const int X = b.object(2, 0, {1});
   b.accessEveryPlacement(X);
-  EncoderOptions opt;
+  EncoderOptions opt = fullSemantics();
   opt.allow_noop = false;
   Session r(b.t, opt);
   for (int k = 1; k <= 3; ++k) {
@@ -784,7 +791,7 @@ TEST(Encoder, RandomTasksAgreeWithBreadthFirstSearch) {
     const int shortest_early = sim.shortest(kMaxHorizon);
     const int shortest = full.shortest(kMaxHorizon);
     ++shortest_count[shortest];
-    Session on(task), off(task, EncoderOptions{false, true});
+    Session on(task), off(task, EncoderOptions{false, true, true});
     for (std::size_t i = 0; i < half; ++i) {
       on.enc->addMotionBlock(blocks[i]);
       off.enc->addMotionBlock(blocks[i]);
@@ -823,7 +830,7 @@ TEST(Encoder, RandomTasksWithoutNoopsAgreeWithExactLengthSearch) {
     const DiscreteTask task = randomTask(rng, blocks);
     const Simulator sim(task, blocks);
     for (bool counting : {true, false}) {
-      Session r(task, EncoderOptions{counting, /*allow_noop=*/false});
+      Session r(task, EncoderOptions{counting, /*allow_noop=*/false, /*detours=*/true});
       for (const MotionBlock& blk : blocks) r.enc->addMotionBlock(blk);
       for (int k = 0; k <= 4; ++k) {
         const SolveOutcome o = r.solve(k);

@@ -84,6 +84,13 @@ TEST(NoPlan, ClosedRoomIsProvenInfeasibleQuickly) {
   EXPECT_TRUE(r.plan.actions.empty());
 }
 
+TEST(NoPlan, AContainerTooSmallForItsObjectsIsProvenInfeasible) {
+  const SolveResult r = solveFile(example("full_container.yaml"));
+  EXPECT_EQ(r.status, SolveStatus::Infeasible);
+  EXPECT_NE(r.reason.find("cannot hold every object"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.plan.stats.smt_calls, 0);
+}
+
 TEST(Determinism, SameSeedSamePlan) {
   const std::string file = example("scenario3.yaml");
   const SolveResult a = solveFile(file, 5), b = solveFile(file, 5);

@@ -28,6 +28,11 @@ struct EncoderOptions {
   bool counting_bounds = true;
   // Allow steps that do nothing (needed only when a goal may be reached early).
   bool allow_noop = true;
+  // Go(c) steps to configurations that are not robot goals. In the discrete semantics they can
+  // route around a learned block; geometrically they never help (a transit may follow any path,
+  // so going through c first is never possible when going directly is not), and each one is a
+  // variable per configuration and step. Off by default.
+  bool detours = false;
 };
 
 enum class SolveStatus { Sat, Unsat, Timeout };
