@@ -128,6 +128,10 @@ struct Encoder::Impl {
   void encodeDetourGate(int t);
   void addDetourSource(const MotionBlock& b);
   Lit goal(int k);
+  std::vector<Lit> assumptions(Lit goal_lit) const {
+    if (!has(relax)) return {goal_lit};
+    return {goal_lit, ~relax};
+  }
   DiscretePlan decode(int k) const;
   int lowerBound() const;
 
@@ -212,7 +216,7 @@ Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o
   is_source.assign(task.num_configs, false);
   is_goal_config.assign(task.num_configs, false);
   for (int c : task.goal_configs) is_goal_config[c] = true;
-  relax = s.newBool(name("Relax", {{'v', 0}}));
+  if (opt.detours) relax = s.newBool(name("Relax", {{'v', 0}}));
   encodeState();
 }
 
@@ -334,7 +338,7 @@ void Encoder::Impl::encodeStep() {
     s.addClause({~st.push[q], cur.loc[p.object][p.to]});
     s.addClause({~st.push[q], cur.conf[p.config]});
   }
-  st.detour = s.newBool(name("Detour", {{'t', t}}));
+  if (opt.detours) st.detour = s.newBool(name("Detour", {{'t', t}}));
   for (int c = 0; c < task.num_configs; ++c) {
     if (!has(st.go[c])) continue;
     s.addClause({~st.go[c], cur.conf[c]});
@@ -361,7 +365,7 @@ void Encoder::Impl::encodeStep() {
     }
   steps.push_back(std::move(st));
 
-  encodeDetourGate(t);
+  if (opt.detours) encodeDetourGate(t);
   for (const ConfigConflict& cc : config_conflicts) encodeTransitConflict(cc, t);
   for (const MotionBlock& b : blocks) encodeBlock(b, t);
 }
@@ -456,7 +460,7 @@ void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
 }
 
 void Encoder::Impl::addDetourSource(const MotionBlock& b) {
-  if (b.carried_object >= 0 || b.from == b.to || is_source[b.from]) return;
+  if (!opt.detours || b.carried_object >= 0 || b.from == b.to || is_source[b.from]) return;
   is_source[b.from] = true;
   sources.push_back(b.from);
   relax = s.newBool(name("Relax", {{'v', static_cast<int>(sources.size())}}));
@@ -576,7 +580,7 @@ SolveOutcome Encoder::solve(int horizon, std::chrono::steady_clock::time_point d
   stats_.variables = impl_->s.numVars();
 
   const auto start = std::chrono::steady_clock::now();
-  const SmtResult r = impl_->s.solve({g, ~impl_->relax}, deadline);
+  const SmtResult r = impl_->s.solve(impl_->assumptions(g), deadline);
   SolveOutcome out;
   out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.solver_calls;
@@ -627,7 +631,7 @@ std::string Encoder::toSmtLib2(int horizon) {
   const Lit g = impl_->goal(horizon);
   stats_.horizon = impl_->horizon();
   stats_.variables = impl_->s.numVars();
-  return impl_->s.toSmtLib2({g, ~impl_->relax});
+  return impl_->s.toSmtLib2(impl_->assumptions(g));
 }
 
 }  // namespace weave::encoder

@@ -1,7 +1,5 @@
 #include "solve_command.h"
 
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -13,28 +11,6 @@
 
 namespace weave::cli {
 namespace {
-
-// Writes `text` to `path` through a temporary file, so that nothing is left half-written.
-bool writeFileAtomically(const std::string& path, const std::string& text, std::string* error) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f || !(f << text) || !f.flush()) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      *error = "cannot write '" + path + "'";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    *error = "cannot write '" + path + "': " + ec.message();
-    return false;
-  }
-  return true;
-}
 
 std::string statisticsText(const PlanStatistics& s) {
   std::ostringstream o;
@@ -72,15 +48,13 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
     err << problem.file << ": " << e.what() << "\n";
     return kBadInput;
   }
-  std::string error;
-  if (!options.svg_out.empty() &&
-      !writeFileAtomically(options.svg_out, planToSvg(problem, result.status == SolveStatus::PlanFound ? &result.plan : nullptr), &error)) {
-    err << "weave: " << error << "\n";
-    return kBadInput;
-  }
-  if (result.status == SolveStatus::PlanFound && !options.plan_out.empty() &&
-      !writeFileAtomically(options.plan_out, planToJson(result.plan), &error)) {
-    err << "weave: " << error << "\n";
+  try {
+    if (!options.svg_out.empty())
+      writeFileAtomically(options.svg_out,
+                          planToSvg(problem, result.status == SolveStatus::PlanFound ? &result.plan : nullptr));
+    if (result.status == SolveStatus::PlanFound && !options.plan_out.empty()) writePlan(result.plan, options.plan_out);
+  } catch (const PlanFormatError& e) {
+    err << "weave: " << e.what() << "\n";
     return kBadInput;
   }
   if (options.json) {

@@ -414,19 +414,18 @@ std::string planToJson(const Plan& plan) {
   return out;
 }
 
-void writePlan(const Plan& plan, const std::string& path) {
-  const std::string text = planToJson(plan);  // throws before anything is created
+void writeFileAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw PlanFormatError(path + ": cannot write the plan file (cannot create " + tmp + ")");
+    if (!out) throw PlanFormatError(path + ": cannot write the file (cannot create " + tmp + ")");
     out << text;
     out.flush();
     if (!out) {
       out.close();
       std::error_code ignored;
       fs::remove(tmp, ignored);
-      throw PlanFormatError(path + ": cannot write the plan file (write to " + tmp + " failed)");
+      throw PlanFormatError(path + ": cannot write the file (write to " + tmp + " failed)");
     }
   }
   std::error_code ec;
@@ -434,8 +433,12 @@ void writePlan(const Plan& plan, const std::string& path) {
   if (ec) {
     std::error_code ignored;
     fs::remove(tmp, ignored);
-    throw PlanFormatError(path + ": cannot write the plan file (rename from " + tmp + " failed: " + ec.message() + ")");
+    throw PlanFormatError(path + ": cannot write the file (rename from " + tmp + " failed: " + ec.message() + ")");
   }
+}
+
+void writePlan(const Plan& plan, const std::string& path) {
+  writeFileAtomically(path, planToJson(plan));  // planToJson throws before anything is created
 }
 
 Plan readPlan(const std::string& path) {

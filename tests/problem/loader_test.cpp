@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "support/temp_dir_test.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,20 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class LoaderTest : public ::testing::Test {
+class LoaderTest : public weave::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("weave_loader_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
   // Loads `text` and returns the error; fails the test if it loads.
   ProblemError loadError(const std::string& text) {
     const std::string path = write("p.yaml", text);
@@ -38,7 +28,6 @@ class LoaderTest : public ::testing::Test {
     return ProblemError({}, "");
   }
 
-  fs::path dir_;
 };
 
 const char* kWorld = "weave: 1\nworld:\n  floor: {min: [0, 0], max: [4, 4]}\n";

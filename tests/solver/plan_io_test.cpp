@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include "support/temp_dir_test.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -15,20 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 using geometry::poseFromXyzRpy;
 
-class PlanIoTest : public ::testing::Test {
+class PlanIoTest : public weave::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("weave_plan_io_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
   // Reads `text` as a plan file and returns the error message; fails the test if it reads.
   std::string readError(const std::string& text) {
     const std::string path = write("plan.json", text);
@@ -41,7 +31,6 @@ class PlanIoTest : public ::testing::Test {
     return "";
   }
 
-  fs::path dir_;
 };
 
 // One action of each type, poses with rotations that do not round-trip through decimal digits.

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include "support/temp_dir_test.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -34,22 +36,9 @@ goals:
   - {object: box1, in: goal_area}
 )";
 
-class ValidateTest : public ::testing::Test {
+class ValidateTest : public weave::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("weave_validate_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Problem load(const std::string& text) {
-    const fs::path p = dir_ / "p.yaml";
-    std::ofstream(p) << text;
-    return loadProblem(p.string());
-  }
-
-  fs::path dir_;
+  Problem load(const std::string& text) { return loadProblem(write("p.yaml", text)); }
 };
 
 PlanAction transit(int step, std::vector<Eigen::Vector3d> path) {

@@ -77,6 +77,9 @@ class PlanFormatError : public std::runtime_error {
 // failed write leaves nothing half-written.
 std::string planToJson(const Plan& plan);
 void writePlan(const Plan& plan, const std::string& path);
+// Writes text to path through path + ".tmp" and a rename, so that nothing is left half-written.
+// Throws PlanFormatError naming the file.
+void writeFileAtomically(const std::string& path, const std::string& text);
 Plan readPlan(const std::string& path);  // throws PlanFormatError naming the file and the problem
 // A readable plan, one action a line.
 std::string planToText(const Plan& plan);
