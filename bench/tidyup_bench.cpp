@@ -2,7 +2,9 @@
 // total time, SMT time, motion-planning time, plan length and learned constraints, for the
 // default encoding and for the encoding without counting bounds.
 //
-//   build/bench/tidyup_bench [--max-n 20] [--seeds 5] [--time-limit 60] [--variants default,nocount]
+//   build/bench/tidyup_bench [--min-n 1] [--max-n 20] [--seeds 5] [--time-limit 60]
+//                            [--variants default,nocount] [--problems a.yaml,b.yaml]
+// With --problems, the given problem files are solved instead of the generated world.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
   int max_n = 20, seeds = 5, min_n = 1;
   double time_limit = 60.0;
   std::string variants = "default,nocount";
+  std::string problems;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--max-n") max_n = std::atoi(argv[i + 1]);
@@ -43,6 +46,7 @@ int main(int argc, char** argv) {
     else if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
     else if (a == "--time-limit") time_limit = std::atof(argv[i + 1]);
     else if (a == "--variants") variants = argv[i + 1];
+    else if (a == "--problems") problems = argv[i + 1];
     else {
       std::cerr << "unknown option " << a << "\n";
       return 2;
@@ -50,15 +54,25 @@ int main(int argc, char** argv) {
   }
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "weave_tidyup_bench";
   std::filesystem::create_directories(dir);
-  std::printf("| variant | N | solved | total s | SMT s | motion s | steps | actions | learned | candidates |\n");
+  std::printf("| variant | problem | solved | total s | SMT s | motion s | steps | actions | learned | candidates |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream vs(variants);
   std::vector<std::string> names;
   for (std::string v; std::getline(vs, v, ',');) names.push_back(v);
-  for (int n = min_n; n <= max_n; ++n) {
-    const std::string path = (dir / ("tidyup_n" + std::to_string(n) + ".yaml")).string();
-    std::ofstream(path) << weave::bench::tidyupWorld(n);
+  std::vector<std::pair<std::string, std::string>> runs;  // label, file
+  if (!problems.empty()) {
+    std::stringstream ps(problems);
+    for (std::string f; std::getline(ps, f, ',');) runs.push_back({std::filesystem::path(f).stem().string(), f});
+  } else {
+    for (int n = min_n; n <= max_n; ++n) {
+      const std::string path = (dir / ("tidyup_n" + std::to_string(n) + ".yaml")).string();
+      std::ofstream(path) << weave::bench::tidyupWorld(n);
+      runs.push_back({std::to_string(n), path});
+    }
+  }
+  for (const auto& [label, path] : runs) {
     const weave::Problem problem = weave::loadProblem(path);
+    const int n = static_cast<int>(problem.objects.size());
     for (const std::string& variant : names) {
       Row row;
       for (int seed = 1; seed <= seeds; ++seed) {
@@ -81,7 +95,7 @@ int main(int argc, char** argv) {
           row.actions.push_back(static_cast<double>(r.plan.actions.size()));
         }
       }
-      std::printf("| %s | %d | %d/%d | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | %.0f |\n", variant.c_str(), n,
+      std::printf("| %s | %s | %d/%d | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | %.0f |\n", variant.c_str(), label.c_str(),
                   row.solved, row.runs, median(row.total), median(row.smt), median(row.mp), median(row.steps),
                   median(row.actions), median(row.learned), median(row.candidates));
       std::fflush(stdout);

@@ -127,6 +127,10 @@ class Z3Backend final : public SmtBackend {
       p.set("timeout", timeout_ms);
       // Z3 would otherwise take over SIGINT during the check.
       p.set("ctrl_c", false);
+      // Deciding variables true first: on the tidy-up benchmark (N = 14..20, 5 seeds each) this
+      // took the median at N = 20 from 9.6 s (one run of five past 40 s) to 3.3 s, with no
+      // size where it was clearly slower. Default phase caching has a heavy tail here.
+      p.set("phase", "always_true");
       solver_.set(p);
       switch (solver_.check(exprs(assumptions))) {
         case z3::sat:
