@@ -50,8 +50,15 @@ add_test(NAME cli.version COMMAND $<TARGET_FILE:weave> --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^weave [0-9]+\\.[0-9]+\\.[0-9]+")
 add_test(NAME cli.help COMMAND $<TARGET_FILE:weave> --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "check")
-add_test(NAME cli.unknown_option COMMAND $<TARGET_FILE:weave> check --frobnicate x.yaml)
-set_tests_properties(cli.unknown_option PROPERTIES WILL_FAIL ON)
+add_test(NAME cli.unknown_option
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 $<TARGET_FILE:weave> check --frobnicate x.yaml)
+add_test(NAME cli.no_subcommand COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 $<TARGET_FILE:weave>)
+add_test(NAME cli.bad_time_limit
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 $<TARGET_FILE:weave> solve --time-limit -3
+                 ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n1.yaml)
+add_test(NAME cli.solve_time_limit
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 3 $<TARGET_FILE:weave> solve --time-limit 0.0001
+                 ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario3.yaml)
 
 weave_add_test(encoder_tests
   SOURCES

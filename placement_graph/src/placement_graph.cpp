@@ -35,8 +35,8 @@ Extents extentsOf(const geometry::Shape& shape) {
 
 class Builder {
  public:
-  Builder(const Problem& problem, const PlacementGraphOptions& options)
-      : problem_(problem), options_(options), rng_(options.seed) {}
+  Builder(const Problem& problem, const PlacementGraphOptions& options, geometry::Clock::time_point deadline)
+      : problem_(problem), options_(options), rng_(options.seed), deadline_(deadline) {}
 
   PlacementGraph build() {
     PlacementGraph g;
@@ -76,6 +76,7 @@ class Builder {
     for (std::size_t o = 0; o < problem_.objects.size(); ++o) addObject(g, static_cast<int>(o));
     addRobotGoals(g);
     pruneUnreachable(g);
+    if (g.timed_out) return g;
     computeConflicts(g);
     computeMotionCosts(g);
     findInfeasibility(g);
@@ -371,7 +372,12 @@ class Builder {
         geometry::PlanarQuery query;
         query.start = q0;
         query.goal = q;
-        ok = planner_->plan(query, geometry::Clock::time_point::max()).status == geometry::PlanarStatus::Found;
+        const geometry::PlanarStatus status = planner_->plan(query, deadline_).status;
+        if (status == geometry::PlanarStatus::Timeout) {
+          g.timed_out = true;
+          return;
+        }
+        ok = status == geometry::PlanarStatus::Found;
       }
       if (ok) {
         reachable[c] = 1;
@@ -576,6 +582,7 @@ class Builder {
   std::map<std::tuple<long, long, long>, int> config_index_;
   std::vector<Sweep> push_sweeps_;
   bool unreachable_robot_goal_ = false;
+  geometry::Clock::time_point deadline_;
 };
 
 }  // namespace
@@ -584,8 +591,9 @@ std::string PlacementGraph::placementName(int object, int placement) const {
   return problem->objects[object].name + "@p" + std::to_string(placement) + " (" + objects[object].placements[placement].label + ")";
 }
 
-PlacementGraph buildPlacementGraph(const Problem& problem, const PlacementGraphOptions& options) {
-  return Builder(problem, options).build();
+PlacementGraph buildPlacementGraph(const Problem& problem, const PlacementGraphOptions& options,
+                                   geometry::Clock::time_point deadline) {
+  return Builder(problem, options, deadline).build();
 }
 
 }  // namespace weave::placement_graph

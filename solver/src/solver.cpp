@@ -198,7 +198,7 @@ SolveResult solve(const Problem& problem, const SolverOptions& options) {
   placement_graph::PlacementGraphOptions graph_options = options.graph;
   graph_options.seed = options.seed;
   graph_options.planner.seed = options.seed;
-  PlacementGraph graph = placement_graph::buildPlacementGraph(problem, graph_options);
+  PlacementGraph graph = placement_graph::buildPlacementGraph(problem, graph_options, deadline);
   stats.graph_time_s = secondsSince(t0);
   stats.configs = graph.task.num_configs;
   stats.accesses = static_cast<int>(graph.task.accesses.size());
@@ -210,6 +210,9 @@ SolveResult solve(const Problem& problem, const SolverOptions& options) {
       << graph.task.config_conflicts.size() << " configuration conflicts (" << stats.graph_time_s << " s)";
     options.log(s.str());
   }
+  if (graph.timed_out)
+    return finish(SolveStatus::TimeLimit, "time limit reached while building the placement graph (" +
+                                              std::to_string(options.time_limit_s) + " s)");
   if (!graph.infeasible_reason.empty()) return finish(SolveStatus::Infeasible, graph.infeasible_reason);
 
   GeometricOracle oracle(graph);

@@ -81,6 +81,8 @@ struct PlacementGraph {
   // Why the task cannot have a plan, found while building (an object with no reachable goal
   // placement); empty when nothing is known.
   std::string infeasible_reason;
+  // The deadline passed while building: the graph is incomplete and must not be solved.
+  bool timed_out = false;
 
   int placementBody(const Placed& p) const { return objects[p.object].placement_body[p.placement]; }
   geometry::CarriedBody carried(int object, int grasp) const {
@@ -95,6 +97,7 @@ class UnsupportedProblem : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-PlacementGraph buildPlacementGraph(const Problem& problem, const PlacementGraphOptions& options);
+PlacementGraph buildPlacementGraph(const Problem& problem, const PlacementGraphOptions& options,
+                                   geometry::Clock::time_point deadline = geometry::Clock::time_point::max());
 
 }  // namespace weave::placement_graph
