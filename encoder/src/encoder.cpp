@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -128,6 +129,7 @@ struct Encoder::Impl {
   void encodeDetourGate(int t);
   void addDetourSource(const MotionBlock& b);
   Lit goal(int k);
+  void encodeCountingBounds(int k, Lit g);
   std::vector<Lit> assumptions(Lit goal_lit) const {
     if (!has(relax)) return {goal_lit};
     return {goal_lit, ~relax};
@@ -149,6 +151,13 @@ struct Encoder::Impl {
   std::vector<std::vector<int>> pushes_at_config;  // [c]
   std::vector<bool> misplaced;                     // [o]
   int num_misplaced = 0;
+  // precedes[b][a]: every goal placement of a overlaps b's initial placement, so b acts before
+  // a reaches its goal. Such a b must act even without a goal of its own (must_act).
+  std::vector<std::vector<bool>> precedes;
+  std::vector<bool> must_act;  // [o]
+  int num_must_act = 0;
+  // Vertex-disjoint 2- and 3-cycles of `precedes` (greedy): each forces an act beyond m.
+  std::vector<std::vector<int>> cycles;
 
   std::vector<ConfigConflict> config_conflicts;
   std::vector<MotionBlock> blocks;
@@ -212,6 +221,41 @@ Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o
       ++num_misplaced;
     }
   }
+  std::set<std::pair<Placed, Placed>> overlapping;
+  for (const PlacementConflict& pc : task.placement_conflicts) {
+    overlapping.insert({pc.a, pc.b});
+    overlapping.insert({pc.b, pc.a});
+  }
+  precedes.assign(n_obj, std::vector<bool>(n_obj, false));
+  must_act = misplaced;
+  for (int a = 0; a < n_obj; ++a) {
+    const std::vector<int>& goals_a = task.objects[a].goal_placements;
+    if (goals_a.empty()) continue;
+    for (int b = 0; b < n_obj; ++b) {
+      if (b == a) continue;
+      const Placed b0{b, task.objects[b].initial_placement};
+      bool all = true;
+      for (int p : goals_a) all = all && overlapping.count({Placed{a, p}, b0}) > 0;
+      if (!all) continue;
+      precedes[b][a] = true;
+      must_act[b] = true;
+    }
+  }
+  for (bool x : must_act) num_must_act += x ? 1 : 0;
+  std::vector<bool> used(n_obj, false);
+  auto take = [&](std::vector<int> cycle) {
+    for (int o : cycle) used[o] = true;
+    cycles.push_back(std::move(cycle));
+  };
+  for (int a = 0; a < n_obj; ++a)
+    for (int b = a + 1; b < n_obj; ++b)
+      if (!used[a] && !used[b] && precedes[a][b] && precedes[b][a]) take({a, b});
+  for (int a = 0; a < n_obj; ++a)
+    for (int b = 0; b < n_obj; ++b)
+      for (int c = 0; c < n_obj; ++c)
+        if (a != b && b != c && c != a && !used[a] && !used[b] && !used[c] && precedes[a][b] && precedes[b][c] &&
+            precedes[c][a])
+          take({a, b, c});
   config_conflicts = task.config_conflicts;
   is_source.assign(task.num_configs, false);
   is_goal_config.assign(task.num_configs, false);
@@ -221,9 +265,9 @@ Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o
 }
 
 int Encoder::Impl::lowerBound() const {
-  if (num_misplaced == 0 && !task.goal_configs.empty() && !contains(task.goal_configs, task.start_config))
+  if (num_must_act == 0 && !task.goal_configs.empty() && !contains(task.goal_configs, task.start_config))
     return 1;
-  return num_misplaced;
+  return num_must_act + static_cast<int>(cycles.size());
 }
 
 void Encoder::Impl::encodeUpTo(int k) {
@@ -467,6 +511,86 @@ void Encoder::Impl::addDetourSource(const MotionBlock& b) {
   for (int t = 1; t <= horizon(); ++t) encodeDetourGate(t);
 }
 
+// Implied by the goal at k, with one action per step and m objects that must act at least once
+// (must_act): an object acts at most k - m + 1 times if it must act, k - m times otherwise; and
+// "extra" acts (beyond the one an object must make) total at most k - m. X[o] relaxes o's limit
+// of must_act[o] acts; the X are limited to k - m in all. An object that acts once goes straight
+// to its final placement, so around a cycle of `precedes` some object acts twice: the clause
+// over the cycle's X (2- and 3-cycles). See docs/encoding.md.
+void Encoder::Impl::encodeCountingBounds(int k, Lit g) {
+  const int n_obj = static_cast<int>(task.objects.size());
+  const int m = num_must_act;
+  if (k < lowerBound()) {
+    s.addClause({~g});
+    return;
+  }
+  const int slack = std::max(0, k - m);
+  // Literals forced true by g (fresh, so that they constrain only under g).
+  std::vector<Lit> forced;
+  auto forcedByGoal = [&](std::size_t n) {
+    while (forced.size() < n) {
+      forced.push_back(s.newBool(name("H", {{'k', k}, {'i', static_cast<int>(forced.size())}})));
+      s.addClause({~g, forced.back()});
+    }
+    return std::vector<Lit>(forced.begin(), forced.begin() + static_cast<long>(n));
+  };
+  std::vector<Lit> extra(n_obj, kNone);
+  std::vector<Lit> all_extra;
+  for (int o = 0; o < n_obj; ++o) {
+    if (!movable[o] && pushes_of[o].empty()) {
+      if (must_act[o]) s.addClause({~g});
+      continue;
+    }
+    std::vector<Lit> acts;
+    for (int t = 1; t <= k; ++t) acts.push_back(act(t, o));
+    const int must = must_act[o] ? 1 : 0;
+    if (must) {
+      std::vector<Lit> c{~g};
+      c.insert(c.end(), acts.begin(), acts.end());
+      s.addClause(c);
+    }
+    const int bound = slack + must;
+    if (bound < k) {
+      std::vector<Lit> lits = acts;
+      const std::vector<Lit> h = forcedByGoal(static_cast<std::size_t>(k - bound));
+      lits.insert(lits.end(), h.begin(), h.end());
+      s.addAtMost(lits, k);
+    }
+    // not X[o] -> at most `must` acts: k - must literals forced by not X[o] fill the sum.
+    const Lit x = s.newBool(name("X", {{'o', o}, {'k', k}}));
+    extra[o] = x;
+    all_extra.push_back(x);
+    std::vector<Lit> lits = acts;
+    for (int i = 0; i < k - must; ++i) {
+      lits.push_back(s.newBool(name("Y", {{'o', o}, {'k', k}, {'i', i}})));
+      s.addClause({x, lits.back()});
+    }
+    s.addAtMost(lits, k);
+  }
+  const int n_extra = static_cast<int>(all_extra.size());
+  if (slack < n_extra) {
+    const std::vector<Lit> h = forcedByGoal(static_cast<std::size_t>(n_extra - slack));
+    all_extra.insert(all_extra.end(), h.begin(), h.end());
+    s.addAtMost(all_extra, n_extra);
+  }
+  auto cycle = [&](std::initializer_list<int> objs) {
+    std::vector<Lit> c{~g};
+    for (int o : objs) {
+      if (!has(extra[o])) return;  // an object that cannot act: the goal is refuted already
+      c.push_back(extra[o]);
+    }
+    s.addClause(c);
+  };
+  for (int a = 0; a < n_obj; ++a)
+    for (int b = a + 1; b < n_obj; ++b) {
+      if (precedes[a][b] && precedes[b][a]) cycle({a, b});
+      for (int c = b + 1; c < n_obj; ++c) {
+        if (precedes[a][b] && precedes[b][c] && precedes[c][a]) cycle({a, b, c});
+        if (precedes[a][c] && precedes[c][b] && precedes[b][a]) cycle({a, b, c});
+      }
+    }
+}
+
 Lit Encoder::Impl::goal(int k) {
   if (auto it = goals.find(k); it != goals.end()) return it->second;
   const Lit g = s.newBool(name("Goal", {{'k', k}}));
@@ -483,34 +607,7 @@ Lit Encoder::Impl::goal(int k) {
     for (int cf : task.goal_configs) c.push_back(st.conf[cf]);
     s.addClause(c);
   }
-  if (opt.counting_bounds && k >= 1) {
-    // Implied by the goal: one action per step, and every misplaced object acts at least once;
-    // so an object acts at most k - (m - 1) times if misplaced, k - m times otherwise.
-    const int m = num_misplaced;
-    std::vector<Lit> h;  // forced true by g: they lower the at-most bounds only under g
-    for (int i = 0; i < m; ++i) {
-      h.push_back(s.newBool(name("H", {{'k', k}, {'i', i}})));
-      s.addClause({~g, h.back()});
-    }
-    for (std::size_t o = 0; o < task.objects.size(); ++o) {
-      const int ob = static_cast<int>(o);
-      if (!movable[o] && pushes_of[o].empty()) {
-        if (misplaced[o]) s.addClause({~g});
-        continue;
-      }
-      std::vector<Lit> acts;
-      for (int t = 1; t <= k; ++t) acts.push_back(act(t, ob));
-      if (misplaced[o]) {
-        std::vector<Lit> c{~g};
-        c.insert(c.end(), acts.begin(), acts.end());
-        s.addClause(c);
-      }
-      const int bound = std::max(0, k - m + (misplaced[o] ? 1 : 0));
-      if (bound >= k) continue;
-      acts.insert(acts.end(), h.begin(), h.begin() + (k - bound));
-      s.addAtMost(acts, k);
-    }
-  }
+  if (opt.counting_bounds && k >= 1) encodeCountingBounds(k, g);
   goals[k] = g;
   return g;
 }

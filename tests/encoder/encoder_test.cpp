@@ -406,6 +406,58 @@ TEST(Encoder, NonMonotonicMoveAwayAndBack) {
   EXPECT_EQ(Simulator(b.t).shortest(5), 3);
 }
 
+// Objects on shared slots (placement p = slot p, one object per slot), each to go to the slot
+// of the next one: a cycle that needs one extra move through the spare slot. The counting bounds
+// see the cycle (lowerBound = objects + 1); without them the solver proves the short horizons
+// unsat by search.
+TEST(Encoder, RotationThroughASpareSlot) {
+  for (int n : {2, 3}) {
+    Builder b;
+    const int slots = n + 1;
+    for (int o = 0; o < n; ++o) {
+      b.object(slots, o, {(o + 1) % n});
+      b.accessEveryPlacement(o);
+    }
+    for (int x = 0; x < n; ++x)
+      for (int y = x + 1; y < n; ++y)
+        for (int p = 0; p < slots; ++p) b.placementConflict({x, p}, {y, p});
+    EXPECT_EQ(Simulator(b.t).shortest(n + 2), n + 1);
+    for (bool counting : {true, false}) {
+      EncoderOptions opt = fullSemantics();
+      opt.counting_bounds = counting;
+      Session r(b.t, opt);
+      EXPECT_EQ(r.enc->lowerBound(), n + 1) << n;
+      for (int k = 0; k <= n; ++k) EXPECT_EQ(r.solve(k).status, SolveStatus::Unsat) << n << " " << k << " " << counting;
+      const SolveOutcome o = r.solve(n + 1);
+      ASSERT_EQ(o.status, SolveStatus::Sat) << n << " " << counting;
+      EXPECT_EQ(o.plan.steps.size(), static_cast<std::size_t>(n + 1));
+      EXPECT_TRUE(Simulator(b.t).check(o.plan));
+    }
+  }
+}
+
+// Clutter sitting on the only goal spot of another object must act although it has no goal.
+TEST(Encoder, ObjectOnAnotherObjectsGoalMustMove) {
+  Builder b;
+  const int X = b.object(2, 0, {1});
+  const int C = b.object(2, 0, {}, 1, /*clutter=*/true);
+  b.accessEveryPlacement(X);
+  b.push(C, 0, 1);
+  b.placementConflict({X, 1}, {C, 0});
+  for (bool counting : {true, false}) {
+    EncoderOptions opt = fullSemantics();
+    opt.counting_bounds = counting;
+    Session r(b.t, opt);
+    EXPECT_EQ(r.enc->lowerBound(), 2);
+    EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat);
+    const SolveOutcome o = r.solve(2);
+    ASSERT_EQ(o.status, SolveStatus::Sat);
+    ASSERT_EQ(o.plan.steps.size(), 2u);
+    EXPECT_EQ(o.plan.steps[0].kind, Kind::Push);
+    EXPECT_TRUE(Simulator(b.t).check(o.plan));
+  }
+}
+
 TEST(Encoder, PushClutterOutOfTheWay) {
   // Clutter C at c0 blocks every transit to X's pick config; pushing C to c1 clears it.
   Builder b;
@@ -899,43 +951,62 @@ DiscreteTask syntheticTask(int n, int cycles, unsigned seed) {
 
 struct Timing {
   double seconds = 0;
-  int horizon = -1;
+  int horizon = -1;  // of the last plan; -1 when the budget ran out
 };
 
-// Time to the first plan, horizons from the lower bound up: one incremental encoder, or a fresh
-// backend and encoder per horizon.
-Timing firstPlanTime(const DiscreteTask& task, EncoderOptions opt, bool fresh, double budget_s) {
+// Time to `plans` plans, horizons from the lower bound up: after each plan but the last, the
+// transfer of its first move is learned as impossible (a block that cuts the plan) and the search
+// goes on from the same horizon. One incremental encoder, or a fresh backend and encoder (with
+// every block learned so far) per solve.
+Timing planTime(const DiscreteTask& task, EncoderOptions opt, bool fresh, int plans, double budget_s) {
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
+  std::vector<MotionBlock> blocks;
   std::unique_ptr<Session> r = std::make_unique<Session>(task, opt);
-  for (int k = r->enc->lowerBound(); k < 3 * static_cast<int>(task.objects.size()); ++k) {
-    if (fresh) r = std::make_unique<Session>(task, opt);
+  int k = r->enc->lowerBound();
+  for (int found = 0; found < plans && k < 3 * static_cast<int>(task.objects.size());) {
+    if (fresh) {
+      r = std::make_unique<Session>(task, opt);
+      for (const MotionBlock& b : blocks) r->enc->addMotionBlock(b);
+    }
     const SolveOutcome o = r->enc->solve(k, deadline);
     if (o.status == SolveStatus::Timeout) return {budget_s, -1};
-    if (o.status == SolveStatus::Sat) {
-      EXPECT_TRUE(Simulator(task).check(o.plan));
-      return {std::chrono::duration<double>(Clock::now() - start).count(), k};
+    if (o.status == SolveStatus::Unsat) {
+      ++k;
+      continue;
     }
+    EXPECT_TRUE(Simulator(task, blocks).check(o.plan));
+    ++found;
+    const DiscreteStep& first = o.plan.steps.at(0);
+    const Access& pick = task.accesses[first.pick_access];
+    blocks.push_back({pick.config, task.accesses[first.place_access].config, first.object, pick.grasp, {}});
+    if (!fresh) r->enc->addMotionBlock(blocks.back());
   }
-  return {std::chrono::duration<double>(Clock::now() - start).count(), -1};
+  return {std::chrono::duration<double>(Clock::now() - start).count(), k};
 }
 
 TEST(Encoder, DISABLED_SyntheticTiming) {
-  const double budget = 120;
-  std::printf("N cycles | median s (first-plan horizon): incremental+bounds  incremental  fresh+bounds\n");
+  const double budget = 30;
+  EncoderOptions bounds, none;
+  none.counting_bounds = false;
+  std::printf("median s over 5 seeds (horizon of the last plan), %.0f s budget\n", budget);
+  std::printf(" N cycles | first plan: incremental  no bounds  fresh | 4 plans: incremental  fresh\n");
   for (int n : {6, 12, 20}) {
-    for (int cycles : {1, n / 4}) {
-      std::vector<std::vector<Timing>> runs(3);
+    for (int cycles : std::set<int>{1, n / 4}) {
+      std::vector<std::vector<Timing>> runs(5);
       for (unsigned seed = 1; seed <= 5; ++seed) {
         const DiscreteTask task = syntheticTask(n, cycles, seed);
-        runs[0].push_back(firstPlanTime(task, {true, true}, false, budget));
-        runs[1].push_back(firstPlanTime(task, {false, true}, false, budget));
-        runs[2].push_back(firstPlanTime(task, {true, true}, true, budget));
+        runs[0].push_back(planTime(task, bounds, false, 1, budget));
+        runs[1].push_back(planTime(task, none, false, 1, budget));
+        runs[2].push_back(planTime(task, bounds, true, 1, budget));
+        runs[3].push_back(planTime(task, bounds, false, 4, budget));
+        runs[4].push_back(planTime(task, bounds, true, 4, budget));
       }
       std::printf("%2d %d |", n, cycles);
       for (std::vector<Timing>& v : runs) {
         std::sort(v.begin(), v.end(), [](const Timing& a, const Timing& b) { return a.seconds < b.seconds; });
-        std::printf("  %8.3f (%d)", v[2].seconds, v[2].horizon);
+        if (v[2].horizon < 0) std::printf("     > %2.0f    ", budget);
+        else std::printf("  %7.3f (%d)", v[2].seconds, v[2].horizon);
       }
       std::printf("\n");
       std::fflush(stdout);

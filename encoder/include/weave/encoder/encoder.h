@@ -23,8 +23,10 @@
 namespace weave::encoder {
 
 struct EncoderOptions {
-  // Redundant counting bounds under the goal assumption: every object away from its goal moves
-  // at least once, and no object moves more than k - (number of misplaced objects) + 1 times.
+  // Redundant counting bounds under the goal assumption: every object that must act (away from
+  // its goal, or on the only goal spots of another) acts at least once, none acts more than
+  // k - m + 1 times (m such objects), extra acts total at most k - m, and around every cycle of
+  // objects blocking each other's goals one acts twice (docs/encoding.md).
   bool counting_bounds = true;
   // Allow steps that do nothing (needed only when a goal may be reached early).
   bool allow_noop = true;
@@ -56,7 +58,8 @@ class Encoder {
   Encoder(const DiscreteTask& task, SmtBackend& backend, EncoderOptions options = {});
   ~Encoder();
 
-  // A horizon below which the goal cannot hold (number of objects away from their goals).
+  // A horizon below which the goal cannot hold: the objects that must act, plus one for each of
+  // some disjoint cycles of objects that sit on each other's goals (docs/encoding.md).
   int lowerBound() const;
   // Encodes steps up to `horizon` (once) and solves with the goal at `horizon`.
   SolveOutcome solve(int horizon, std::chrono::steady_clock::time_point deadline);
