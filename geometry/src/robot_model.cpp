@@ -518,6 +518,37 @@ std::vector<Isometry3d> RobotModel::forwardKinematics(const Eigen::VectorXd& q) 
   return X_WL;
 }
 
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::pointJacobian(const Eigen::VectorXd& q, int link,
+                                                                  const Vector3d& p_W) const {
+  if (link < 0 || link >= static_cast<int>(links_.size()))
+    throw GeometryError("robot '" + name_ + "': no link with index " + std::to_string(link));
+  const std::vector<Isometry3d> X_WL = forwardKinematics(q);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, numDofs());
+  for (int l = link; links_[l].parent_joint >= 0;) {
+    const Joint& joint = joints_[links_[l].parent_joint];
+    l = joint.parent_link;
+    const int column = joint.dof >= 0 ? joint.dof : joint.mimic_dof;
+    if (joint.type == JointType::Fixed || column < 0) continue;
+    const double scale = joint.dof >= 0 ? 1.0 : joint.mimic_multiplier;
+    const Isometry3d X_WJ = X_WL[joint.parent_link] * joint.X_PJ;
+    const Vector3d a_W = X_WJ.linear() * joint.axis_J;
+    if (joint.type == JointType::Prismatic) {
+      J.block<3, 1>(3, column) += scale * a_W;
+    } else {
+      J.block<3, 1>(0, column) += scale * a_W;
+      J.block<3, 1>(3, column) += scale * a_W.cross(p_W - X_WJ.translation());
+    }
+  }
+  if (base_ == BaseType::Planar) {
+    J(3, 0) = 1.0;
+    J(4, 1) = 1.0;
+    J(2, 2) = 1.0;
+    const Vector3d r = p_W - Vector3d(q[0], q[1], 0.0);
+    J.block<3, 1>(3, 2) = Vector3d::UnitZ().cross(r);
+  }
+  return J;
+}
+
 std::vector<std::pair<int, int>> RobotModel::disabledCollisionPairs() const {
   const int n = static_cast<int>(links_.size());
   // Links are sorted parent first, so a fixed joint's parent already has its final group.

@@ -701,5 +701,36 @@ TEST(RobotModelFootprint, InvalidInputsThrow) {
   EXPECT_THROW(RobotModel::planarFootprint("r", polygon, 0.0), GeometryError);
 }
 
+
+// The point Jacobian against central differences of forward kinematics: a point fixed on every
+// link of the Panda on a planar base (base dofs, revolute joints, the mimic finger).
+TEST(RobotModelPanda, PointJacobianMatchesFiniteDifferences) {
+  const RobotModel mobile =
+      RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Planar, poseFromXyzRpy({0.1, 0.0, 0.5}, {0.0, 0.0, 0.3}));
+  Eigen::VectorXd q(11);
+  q << 0.4, -0.7, 0.9, 0.3, -0.5, 0.2, -2.0, 0.4, 1.6, -0.6, 0.02;
+  const std::vector<Isometry3d> X_WL = mobile.forwardKinematics(q);
+  const Vector3d p_L(0.03, -0.02, 0.05);
+  const double h = 1e-6;
+  for (int link = 0; link < static_cast<int>(mobile.links().size()); ++link) {
+    const Vector3d p_W = X_WL[link] * p_L;
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J = mobile.pointJacobian(q, link, p_W);
+    ASSERT_EQ(J.cols(), 11);
+    for (int k = 0; k < 11; ++k) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      const Isometry3d Xp = mobile.forwardKinematics(qp)[link], Xm = mobile.forwardKinematics(qm)[link];
+      const Vector3d v = (Xp * p_L - Xm * p_L) / (2 * h);
+      // Angular velocity from the rotation derivative: skew(w) = dR R^T.
+      const Eigen::Matrix3d W = (Xp.linear() - Xm.linear()) / (2 * h) * X_WL[link].linear().transpose();
+      const Vector3d w(W(2, 1), W(0, 2), W(1, 0));
+      EXPECT_NEAR((J.block<3, 1>(3, k) - v).norm(), 0.0, 1e-6) << mobile.links()[link].name << " dof " << k;
+      EXPECT_NEAR((J.block<3, 1>(0, k) - w).norm(), 0.0, 1e-6) << mobile.links()[link].name << " dof " << k;
+    }
+  }
+  EXPECT_THROW(mobile.pointJacobian(q, 99, Vector3d::Zero()), GeometryError);
+}
+
 }  // namespace
 }  // namespace weave::geometry

@@ -95,6 +95,12 @@ class RobotModel {
   // X_WL for every link, indexed like links(). Throws GeometryError if q has the wrong size.
   std::vector<Isometry3d> forwardKinematics(const Eigen::VectorXd& q) const;
 
+  // Geometric Jacobian of a point fixed on `link`, at world position p_W for configuration q:
+  // rows 0-2 map qdot to the link's angular velocity w_W, rows 3-5 to the point's velocity v_W
+  // (world frame). Planar base dofs and mimic joints included. Throws GeometryError on a bad q.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> pointJacobian(const Eigen::VectorXd& q, int link,
+                                                          const Vector3d& p_W) const;
+
   // Link pairs (i < j) never checked against each other: links adjacent in the tree once chains
   // of fixed joints are merged, plus pairs where one side has no collision geometry.
   std::vector<std::pair<int, int>> disabledCollisionPairs() const;
