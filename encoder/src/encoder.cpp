@@ -1,12 +1,14 @@
 // The incremental one-hot encoding of a DiscreteTask (docs/encoding.md has the full list of
 // variables and constraints).
 //
-// State t (t = 0..k): L[o][p][t] (object o at placement p) and R[c][t] (robot at config c),
-// exactly one true per object and for the robot. Step t (t = 1..k) goes from state t-1 to state
-// t: Mv[o][t], A[a][t] (pick access), B[b][t] (place access), Pu[q][t], Go[c][t], Noop[t], with
-// exactly one of Mv / Pu / Go / Noop. T[c][t] ("the transit of step t ends at c") and the
-// transfer-side literals of motion blocks are auxiliary, created when first needed; they are only
-// implied by the action literals and appear negatively elsewhere, so they never cut a plan.
+// State t (t = 0..k): L[o][p][t] (object o at placement p), R[c][t] (the robot of c stands at
+// c; exactly one per robot) and F[f][t] (fluent f). Step t (t = 1..k) goes from state t-1 to
+// state t: Mv[o][t], A[a][t] (pick access), B[b][t] (place access), H[h][t] (handover),
+// Pu[q][t], Go[c][t], S[s][c][t] (symbolic action s, its robot at c), Noop[t], with exactly one
+// of Mv / Pu / Go / S / Noop. T[c][t] ("a transit of step t ends at c"), the transfer-side
+// literals of motion blocks and the handover literals of blocks are auxiliary, created when
+// first needed; they are only implied by the action literals (or defined exactly) and appear
+// negatively elsewhere, so they never cut a plan.
 #include <algorithm>
 #include <array>
 #include <map>
@@ -48,9 +50,41 @@ void validateConfig(const DiscreteTask& task, int c, const std::string& where) {
   require(c >= 0 && c < task.num_configs, where + ": configuration out of range");
 }
 
-void validateTask(const DiscreteTask& task) {
+void validateFluent(const DiscreteTask& task, int f, const std::string& where) {
+  require(f >= 0 && f < static_cast<int>(task.fluents.size()), where + ": fluent out of range");
+}
+
+// The task with the single-robot shorthand spelled out: robots and config_robot always filled.
+DiscreteTask normalized(DiscreteTask task) {
   require(task.num_configs > 0, "num_configs must be positive");
-  validateConfig(task, task.start_config, "start_config");
+  if (task.robots.empty()) {
+    validateConfig(task, task.start_config, "start_config");
+    for (int c : task.goal_configs) validateConfig(task, c, "goal config");
+    task.robots.push_back({"robot", task.start_config, task.goal_configs, task.robot_hands});
+    require(task.config_robot.empty() || task.config_robot == std::vector<int>(task.num_configs, 0),
+            "config_robot names robots but the robots list is empty");
+    task.config_robot.assign(task.num_configs, 0);
+  } else {
+    require(task.config_robot.size() == static_cast<std::size_t>(task.num_configs),
+            "config_robot must have num_configs entries");
+    require(task.goal_configs.empty(), "goal_configs is the single-robot shorthand: use RobotDomain::goal_configs");
+  }
+  const int n_rob = static_cast<int>(task.robots.size());
+  for (int r : task.config_robot) require(r >= 0 && r < n_rob, "config_robot: robot out of range");
+  for (std::size_t r = 0; r < task.robots.size(); ++r) {
+    const RobotDomain& rd = task.robots[r];
+    const std::string where = "robot " + std::to_string(r);
+    validateConfig(task, rd.start_config, where + " start");
+    require(task.config_robot[rd.start_config] == static_cast<int>(r), where + ": start config of another robot");
+    for (int c : rd.goal_configs) {
+      validateConfig(task, c, where + " goal");
+      require(task.config_robot[c] == static_cast<int>(r), where + ": goal config of another robot");
+    }
+  }
+  return task;
+}
+
+void validateTask(const DiscreteTask& task) {
   for (std::size_t o = 0; o < task.objects.size(); ++o) {
     const ObjectDomain& d = task.objects[o];
     const std::string where = "object " + std::to_string(o);
@@ -81,7 +115,33 @@ void validateTask(const DiscreteTask& task) {
     validateConfig(task, cc.config, "config conflict");
     validatePlaced(task, cc.placed, "config conflict");
   }
-  for (int c : task.goal_configs) validateConfig(task, c, "goal config");
+  for (std::size_t i = 0; i < task.handovers.size(); ++i) {
+    const Handover& h = task.handovers[i];
+    const std::string where = "handover " + std::to_string(i);
+    require(h.object >= 0 && h.object < static_cast<int>(task.objects.size()), where + ": object out of range");
+    validateConfig(task, h.giver_config, where);
+    validateConfig(task, h.taker_config, where);
+    require(task.config_robot[h.giver_config] != task.config_robot[h.taker_config],
+            where + ": giver and taker are the same robot");
+  }
+  for (const RobotConflict& rc : task.robot_conflicts) {
+    validateConfig(task, rc.config_a, "robot conflict");
+    validateConfig(task, rc.config_b, "robot conflict");
+    require(task.config_robot[rc.config_a] != task.config_robot[rc.config_b], "robot conflict within one robot");
+  }
+  for (const Fluent& f : task.fluents) require(f.goal >= -1 && f.goal <= 1, "fluent " + f.name + ": bad goal");
+  for (std::size_t i = 0; i < task.symbolic_actions.size(); ++i) {
+    const SymbolicAction& a = task.symbolic_actions[i];
+    const std::string where = "symbolic action " + std::to_string(i);
+    for (int c : a.configs) validateConfig(task, c, where);
+    for (const FluentValue& v : a.preconditions) validateFluent(task, v.fluent, where);
+    for (const std::vector<Placed>& any : a.placed_preconditions) {
+      require(!any.empty(), where + ": empty placed precondition");
+      for (const Placed& p : any) validatePlaced(task, p, where);
+    }
+    for (int f : a.add) validateFluent(task, f, where);
+    for (int f : a.del) validateFluent(task, f, where);
+  }
   require(task.motion_cost.empty() ||
               task.motion_cost.size() == static_cast<std::size_t>(task.num_configs) * task.num_configs,
           "motion_cost must be empty or num_configs^2");
@@ -99,16 +159,21 @@ struct Encoder::Impl {
   struct State {
     std::vector<std::vector<Lit>> loc;  // [o][p]
     std::vector<Lit> conf;              // [c]
+    std::vector<Lit> fluent;            // [f]
   };
   struct Step {
     std::vector<Lit> move;          // [o]
     std::vector<Lit> pick, place;   // [access]
+    std::vector<Lit> handover;      // [h]
     std::vector<Lit> push;          // [push]
     std::vector<Lit> go;            // [c]
+    std::vector<std::vector<Lit>> sym;  // [s][i]: s with its robot at configs[i] (one entry if none)
     Lit noop = kNone;
     Lit detour = kNone;             // a Go to a non-goal configuration is allowed
     std::vector<Lit> target;        // [c], lazily
     std::vector<Lit> act;           // [o], lazily: o is moved or pushed
+    std::map<std::pair<int, int>, Lit> gives;   // (giver robot, taker robot), lazily
+    std::map<std::pair<int, int>, Lit> handed;  // (object, taker robot), lazily
   };
 
   Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o);
@@ -116,6 +181,10 @@ struct Encoder::Impl {
   Step& step(int t) { return steps[static_cast<std::size_t>(t - 1)]; }
   const Step& step(int t) const { return steps[static_cast<std::size_t>(t - 1)]; }
   int horizon() const { return static_cast<int>(steps.size()); }
+  int robotOf(int config) const { return task.config_robot[config]; }
+  // Go steps to non-goal configurations exist with detours (one robot, gated: docs/encoding.md)
+  // and always with several robots, where a robot may have to get out of another's way.
+  bool gated() const { return opt.detours && n_rob == 1; }
 
   void encodeUpTo(int k);
   void encodeState();
@@ -123,8 +192,12 @@ struct Encoder::Impl {
   Lit target(int t, int c);
   Lit act(int t, int o);
   Lit transferSide(int t, int o, int grasp, int config, bool pick_side);
+  Lit gives(int t, int giver, int taker);
+  Lit handedTo(int t, int o, int taker);
+  void holdsDuringMotion(std::vector<Lit>& clause, const Placed& p, int mover, int t);
   void encodeStateConflict(const ConfigConflict& cc, int t);
   void encodeTransitConflict(const ConfigConflict& cc, int t);
+  void encodeRobotTransitConflict(const RobotConflict& rc, int t);
   void encodeBlock(const MotionBlock& b, int t);
   void encodeDetourGate(int t);
   void addDetourSource(const MotionBlock& b);
@@ -137,18 +210,26 @@ struct Encoder::Impl {
   DiscretePlan decode(int k) const;
   int lowerBound() const;
 
-  const DiscreteTask task;
+  const DiscreteTask task;  // normalized: robots and config_robot filled
   SmtBackend& s;
   const EncoderOptions opt;
+  int n_rob = 1;
 
   std::vector<bool> movable;                       // [o]
   std::vector<std::vector<int>> accesses_of;       // [o]
   std::vector<std::vector<int>> place_for;         // [a]: places that go with picking at a
   std::vector<std::vector<int>> pick_for;          // [b]: picks that go with placing at b
+  std::vector<bool> usable_handover;               // [h]
+  std::vector<std::vector<int>> handovers_of;      // [o]: usable handovers
+  std::vector<std::vector<int>> handover_picks;    // [h]: picks that can start h
+  std::vector<std::vector<int>> handover_places;   // [h]: places that can end h
+  std::vector<std::vector<int>> handovers_after;   // [a]: usable handovers a pick can start
+  std::vector<std::vector<int>> handovers_before;  // [b]: usable handovers a place can end
   std::vector<bool> usable_push;                   // [q]
   std::vector<std::vector<int>> pushes_of;         // [o]: usable pushes
   std::vector<std::vector<int>> picks_at_config;   // [c]
   std::vector<std::vector<int>> pushes_at_config;  // [c]
+  std::vector<std::vector<int>> configs_of;        // [r]
   std::vector<bool> misplaced;                     // [o]
   int num_misplaced = 0;
   // precedes[b][a]: every goal placement of a overlaps b's initial placement, so b acts before
@@ -169,7 +250,7 @@ struct Encoder::Impl {
 
   // Go(c) to a configuration that is not a goal is only a detour around a blocked transit, which
   // helps only where some transit block starts (proof in docs/encoding.md). Step t's detour
-  // literal requires the robot to stand at such a source before the step. Sources grow as blocks
+  // literal requires a robot to stand at such a source before the step. Sources grow as blocks
   // are learned, and a clause cannot grow: each version of the source set gets its own clause,
   // relaxed by its own literal, and solve() assumes only the newest relaxation literal false.
   std::vector<bool> is_source;   // [c]
@@ -179,31 +260,60 @@ struct Encoder::Impl {
 };
 
 Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o)
-    : task(t), s(backend), opt(o) {
+    : task(normalized(t)), s(backend), opt(o) {
   validateTask(task);
+  n_rob = static_cast<int>(task.robots.size());
   const int n_obj = static_cast<int>(task.objects.size());
   const int n_acc = static_cast<int>(task.accesses.size());
+  const int n_hand = static_cast<int>(task.handovers.size());
+  configs_of.resize(n_rob);
+  for (int c = 0; c < task.num_configs; ++c) configs_of[robotOf(c)].push_back(c);
   accesses_of.resize(n_obj);
   for (int a = 0; a < n_acc; ++a) accesses_of[task.accesses[a].object].push_back(a);
+  auto can_hold = [&](int object, int config) {
+    return task.objects[object].hands <= task.robots[robotOf(config)].hands;
+  };
   place_for.resize(n_acc);
   pick_for.resize(n_acc);
   movable.assign(n_obj, false);
   for (int ob = 0; ob < n_obj; ++ob) {
-    if (task.objects[ob].hands > task.robot_hands) continue;
     for (int a : accesses_of[ob])
       for (int b : accesses_of[ob]) {
         const Access& x = task.accesses[a];
         const Access& y = task.accesses[b];
-        if (x.grasp != y.grasp || x.placement == y.placement) continue;
+        if (x.grasp != y.grasp || x.placement == y.placement || robotOf(x.config) != robotOf(y.config) ||
+            !can_hold(ob, x.config))
+          continue;
         place_for[a].push_back(b);
         pick_for[b].push_back(a);
         movable[ob] = true;
       }
   }
+  handovers_of.resize(n_obj);
+  handover_picks.resize(n_hand);
+  handover_places.resize(n_hand);
+  handovers_after.resize(n_acc);
+  handovers_before.resize(n_acc);
+  usable_handover.assign(n_hand, false);
+  for (int h = 0; h < n_hand; ++h) {
+    const Handover& ho = task.handovers[h];
+    if (!can_hold(ho.object, ho.giver_config) || !can_hold(ho.object, ho.taker_config)) continue;
+    for (int a : accesses_of[ho.object]) {
+      const Access& x = task.accesses[a];
+      if (x.grasp == ho.giver_grasp && robotOf(x.config) == robotOf(ho.giver_config)) handover_picks[h].push_back(a);
+      if (x.grasp == ho.taker_grasp && robotOf(x.config) == robotOf(ho.taker_config)) handover_places[h].push_back(a);
+    }
+    if (handover_picks[h].empty() || handover_places[h].empty()) continue;
+    usable_handover[h] = true;
+    handovers_of[ho.object].push_back(h);
+    for (int a : handover_picks[h]) handovers_after[a].push_back(h);
+    for (int b : handover_places[h]) handovers_before[b].push_back(h);
+    movable[ho.object] = true;
+  }
   picks_at_config.resize(task.num_configs);
   pushes_at_config.resize(task.num_configs);
   for (int a = 0; a < n_acc; ++a)
-    if (!place_for[a].empty()) picks_at_config[task.accesses[a].config].push_back(a);
+    if (!place_for[a].empty() || !handovers_after[a].empty()) picks_at_config[task.accesses[a].config].push_back(a);
   pushes_of.resize(n_obj);
   usable_push.assign(task.pushes.size(), false);
   for (std::size_t q = 0; q < task.pushes.size(); ++q) {
@@ -259,14 +369,20 @@ Encoder::Impl::Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o
   config_conflicts = task.config_conflicts;
   is_source.assign(task.num_configs, false);
   is_goal_config.assign(task.num_configs, false);
-  for (int c : task.goal_configs) is_goal_config[c] = true;
-  if (opt.detours) relax = s.newBool(name("Relax", {{'v', 0}}));
+  for (const RobotDomain& r : task.robots)
+    for (int c : r.goal_configs) is_goal_config[c] = true;
+  if (gated()) relax = s.newBool(name("Relax", {{'v', 0}}));
   encodeState();
 }
 
 int Encoder::Impl::lowerBound() const {
-  if (num_must_act == 0 && !task.goal_configs.empty() && !contains(task.goal_configs, task.start_config))
-    return 1;
+  if (num_must_act == 0) {
+    bool unmet = false;
+    for (const RobotDomain& r : task.robots)
+      unmet = unmet || (!r.goal_configs.empty() && !contains(r.goal_configs, r.start_config));
+    for (const Fluent& f : task.fluents) unmet = unmet || (f.goal >= 0 && (f.goal == 1) != f.initial);
+    if (unmet) return 1;
+  }
   return num_must_act + static_cast<int>(cycles.size());
 }
 
@@ -287,18 +403,27 @@ void Encoder::Impl::encodeState() {
     s.addExactlyOne(st.loc[o]);
   }
   for (int c = 0; c < task.num_configs; ++c) st.conf.push_back(s.newBool(name("R", {{'c', c}, {'t', t}})));
-  s.addExactlyOne(st.conf);
+  for (int r = 0; r < n_rob; ++r) {
+    std::vector<Lit> mine;
+    for (int c : configs_of[r]) mine.push_back(st.conf[c]);
+    s.addExactlyOne(mine);
+  }
+  for (std::size_t f = 0; f < task.fluents.size(); ++f)
+    st.fluent.push_back(s.newBool(name("F", {{'f', static_cast<int>(f)}, {'t', t}})));
   states.push_back(std::move(st));
   if (t == 0) {
     for (std::size_t o = 0; o < task.objects.size(); ++o)
       s.addClause({states[0].loc[o][task.objects[o].initial_placement]});
-    s.addClause({states[0].conf[task.start_config]});
+    for (const RobotDomain& r : task.robots) s.addClause({states[0].conf[r.start_config]});
+    for (std::size_t f = 0; f < task.fluents.size(); ++f)
+      s.addClause({task.fluents[f].initial ? states[0].fluent[f] : ~states[0].fluent[f]});
     return;  // the initial state is given, not checked
   }
   const State& cur = states.back();
   for (const PlacementConflict& pc : task.placement_conflicts)
     s.addClause({~cur.loc[pc.a.object][pc.a.placement], ~cur.loc[pc.b.object][pc.b.placement]});
   for (const ConfigConflict& cc : config_conflicts) encodeStateConflict(cc, t);
+  for (const RobotConflict& rc : task.robot_conflicts) s.addClause({~cur.conf[rc.config_a], ~cur.conf[rc.config_b]});
 }
 
 void Encoder::Impl::encodeStep() {
@@ -310,10 +435,14 @@ void Encoder::Impl::encodeStep() {
   st.move.assign(n_obj, kNone);
   st.pick.assign(task.accesses.size(), kNone);
   st.place.assign(task.accesses.size(), kNone);
+  st.handover.assign(task.handovers.size(), kNone);
   st.push.assign(task.pushes.size(), kNone);
   st.go.assign(task.num_configs, kNone);
   st.target.assign(task.num_configs, kNone);
   st.act.assign(n_obj, kNone);
+  st.sym.resize(task.symbolic_actions.size());
+  // The literals of each robot's acts in this step (for its frame axiom).
+  std::vector<std::vector<Lit>> acts_of(n_rob);
 
   std::vector<Lit> actions;
   for (int o = 0; o < n_obj; ++o) {
@@ -321,19 +450,53 @@ void Encoder::Impl::encodeStep() {
     st.move[o] = s.newBool(name("Mv", {{'o', o}, {'t', t}}));
     actions.push_back(st.move[o]);
     for (int a : accesses_of[o]) {
-      if (!place_for[a].empty()) st.pick[a] = s.newBool(name("A", {{'a', a}, {'t', t}}));
-      if (!pick_for[a].empty()) st.place[a] = s.newBool(name("B", {{'a', a}, {'t', t}}));
+      const int r = robotOf(task.accesses[a].config);
+      if (!place_for[a].empty() || !handovers_after[a].empty()) {
+        st.pick[a] = s.newBool(name("A", {{'a', a}, {'t', t}}));
+        acts_of[r].push_back(st.pick[a]);
+      }
+      if (!pick_for[a].empty() || !handovers_before[a].empty()) {
+        st.place[a] = s.newBool(name("B", {{'a', a}, {'t', t}}));
+        acts_of[r].push_back(st.place[a]);
+      }
     }
+    for (int h : handovers_of[o]) st.handover[h] = s.newBool(name("H", {{'h', h}, {'t', t}}));
   }
   for (std::size_t q = 0; q < task.pushes.size(); ++q) {
     if (!usable_push[q]) continue;
     st.push[q] = s.newBool(name("Pu", {{'q', static_cast<int>(q)}, {'t', t}}));
     actions.push_back(st.push[q]);
+    acts_of[robotOf(task.pushes[q].config)].push_back(st.push[q]);
   }
   for (int c = 0; c < task.num_configs; ++c) {
-    if (!opt.detours && !is_goal_config[c]) continue;
+    if (!opt.detours && !is_goal_config[c] && n_rob == 1) continue;
     st.go[c] = s.newBool(name("Go", {{'c', c}, {'t', t}}));
     actions.push_back(st.go[c]);
+    acts_of[robotOf(c)].push_back(st.go[c]);
+  }
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    const std::size_t n = std::max<std::size_t>(1, sa.configs.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Lit x = s.newBool(name("S", {{'s', static_cast<int>(a)}, {'i', static_cast<int>(i)}, {'t', t}}));
+      st.sym[a].push_back(x);
+      actions.push_back(x);
+      if (!sa.configs.empty()) {
+        const int c = sa.configs[i];
+        acts_of[robotOf(c)].push_back(x);
+        s.addClause({~x, cur.conf[c]});
+      }
+      for (const FluentValue& v : sa.preconditions)
+        s.addClause({~x, v.value ? prev.fluent[v.fluent] : ~prev.fluent[v.fluent]});
+      for (const std::vector<Placed>& any : sa.placed_preconditions) {
+        std::vector<Lit> c{~x};
+        for (const Placed& p : any) c.push_back(prev.loc[p.object][p.placement]);
+        s.addClause(c);
+      }
+      for (int f : sa.del)
+        if (!contains(sa.add, f)) s.addClause({~x, ~cur.fluent[f]});
+      for (int f : sa.add) s.addClause({~x, cur.fluent[f]});
+    }
   }
   if (opt.allow_noop) {
     st.noop = s.newBool(name("Noop", {{'t', t}}));
@@ -341,10 +504,11 @@ void Encoder::Impl::encodeStep() {
   }
   s.addExactlyOne(actions);
 
-  // Move: pick at the current placement, place at another one with the same grasp.
+  // Move: pick at the current placement, place at another one with the same grasp by the same
+  // robot, or hand the object over in between.
   for (int o = 0; o < n_obj; ++o) {
     if (!movable[o]) continue;
-    std::vector<Lit> picks{~st.move[o]}, places{~st.move[o]}, amo_picks, amo_places;
+    std::vector<Lit> picks{~st.move[o]}, places{~st.move[o]}, amo_picks, amo_places, amo_handovers;
     for (int a : accesses_of[o]) {
       const Access& acc = task.accesses[a];
       if (has(st.pick[a])) {
@@ -353,6 +517,7 @@ void Encoder::Impl::encodeStep() {
         s.addClause({~x, prev.loc[o][acc.placement]});
         std::vector<Lit> with{~x};
         for (int b : place_for[a]) with.push_back(st.place[b]);
+        for (int h : handovers_after[a]) with.push_back(st.handover[h]);
         s.addClause(with);
         picks.push_back(x);
         amo_picks.push_back(x);
@@ -365,15 +530,27 @@ void Encoder::Impl::encodeStep() {
         s.addClause({~y, cur.conf[acc.config]});
         std::vector<Lit> with{~y};
         for (int a2 : pick_for[a]) with.push_back(st.pick[a2]);
+        for (int h : handovers_before[a]) with.push_back(st.handover[h]);
         s.addClause(with);
         places.push_back(y);
         amo_places.push_back(y);
       }
     }
+    for (int h : handovers_of[o]) {
+      const Lit x = st.handover[h];
+      std::vector<Lit> from{~x}, to{~x};
+      for (int a : handover_picks[h]) from.push_back(st.pick[a]);
+      for (int b : handover_places[h]) to.push_back(st.place[b]);
+      s.addClause(from);
+      s.addClause(to);
+      s.addClause({~x, cur.conf[task.handovers[h].giver_config]});
+      amo_handovers.push_back(x);
+    }
     s.addClause(picks);
     s.addClause(places);
     s.addAtMostOne(amo_picks);
     s.addAtMostOne(amo_places);
+    s.addAtMostOne(amo_handovers);
   }
   for (std::size_t q = 0; q < task.pushes.size(); ++q) {
     if (!has(st.push[q])) continue;
@@ -382,21 +559,28 @@ void Encoder::Impl::encodeStep() {
     s.addClause({~st.push[q], cur.loc[p.object][p.to]});
     s.addClause({~st.push[q], cur.conf[p.config]});
   }
-  if (opt.detours) st.detour = s.newBool(name("Detour", {{'t', t}}));
+  if (gated()) st.detour = s.newBool(name("Detour", {{'t', t}}));
   for (int c = 0; c < task.num_configs; ++c) {
     if (!has(st.go[c])) continue;
     s.addClause({~st.go[c], cur.conf[c]});
     // With noops available, going where the robot already is would only duplicate them.
     if (opt.allow_noop) s.addClause({~st.go[c], ~prev.conf[c]});
-    if (is_goal_config[c]) continue;
+    if (is_goal_config[c] || !gated()) continue;
     // Without noops, a Go to where the robot stands pads the plan.
     if (opt.allow_noop) s.addClause({~st.go[c], st.detour});
     else s.addClause({~st.go[c], st.detour, prev.conf[c]});
   }
-  if (opt.allow_noop) {
-    for (int c = 0; c < task.num_configs; ++c) s.addClause({~st.noop, ~prev.conf[c], cur.conf[c]});
+  if (opt.allow_noop && t >= 2) {
     // Noops only at the end: removing a noop from a plan keeps it valid, so this cuts no plan.
-    if (t >= 2) s.addClause({~step(t - 1).noop, st.noop});
+    s.addClause({~step(t - 1).noop, st.noop});
+  }
+  // Frame: a robot keeps its configuration unless it acts; Acts[r] only if one of its acts holds.
+  for (int r = 0; r < n_rob; ++r) {
+    const Lit acts = s.newBool(name("Acts", {{'r', r}, {'t', t}}));
+    std::vector<Lit> def{~acts};
+    def.insert(def.end(), acts_of[r].begin(), acts_of[r].end());
+    s.addClause(def);
+    for (int c : configs_of[r]) s.addClause({~prev.conf[c], cur.conf[c], acts});
   }
   // Frame: an object stays unless this step moves or pushes it.
   for (int o = 0; o < n_obj; ++o)
@@ -407,10 +591,23 @@ void Encoder::Impl::encodeStep() {
         if (task.pushes[q].from == p) c.push_back(st.push[q]);
       s.addClause(c);
     }
+  // Frame: a fluent changes only by a symbolic action that adds or deletes it.
+  for (std::size_t f = 0; f < task.fluents.size(); ++f) {
+    std::vector<Lit> rise{prev.fluent[f], ~cur.fluent[f]}, fall{~prev.fluent[f], cur.fluent[f]};
+    for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+      const SymbolicAction& sa = task.symbolic_actions[a];
+      const int fi = static_cast<int>(f);
+      if (contains(sa.add, fi)) rise.insert(rise.end(), st.sym[a].begin(), st.sym[a].end());
+      else if (contains(sa.del, fi)) fall.insert(fall.end(), st.sym[a].begin(), st.sym[a].end());
+    }
+    s.addClause(rise);
+    s.addClause(fall);
+  }
   steps.push_back(std::move(st));
 
-  if (opt.detours) encodeDetourGate(t);
+  if (gated()) encodeDetourGate(t);
   for (const ConfigConflict& cc : config_conflicts) encodeTransitConflict(cc, t);
+  for (const RobotConflict& rc : task.robot_conflicts) encodeRobotTransitConflict(rc, t);
   for (const MotionBlock& b : blocks) encodeBlock(b, t);
 }
 
@@ -427,6 +624,13 @@ Lit Encoder::Impl::target(int t, int c) {
   if (has(st.go[c])) s.addClause({~st.go[c], x});
   for (int a : picks_at_config[c]) s.addClause({~st.pick[a], x});
   for (int q : pushes_at_config[c]) s.addClause({~st.push[q], x});
+  for (std::size_t h = 0; h < task.handovers.size(); ++h)
+    if (has(st.handover[h]) && task.handovers[h].taker_config == c) s.addClause({~st.handover[h], x});
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const std::vector<int>& cs = task.symbolic_actions[a].configs;
+    for (std::size_t i = 0; i < cs.size(); ++i)
+      if (cs[i] == c) s.addClause({~st.sym[a][i], x});
+  }
   st.target[c] = x;
   return x;
 }
@@ -450,8 +654,10 @@ Lit Encoder::Impl::act(int t, int o) {
   return x;
 }
 
-// "Step t picks (or places) o with `grasp` at `config`": one access literal, or an auxiliary
-// literal implied by each of several.
+// "Step t starts (pick side) or ends (place side) a transfer of o with `grasp` at `config`": a
+// pick or place access, or a handover (the taker starts its transfer at the taker config, the
+// giver ends its transfer at the giver config). One literal, or an auxiliary literal implied by
+// each of several.
 Lit Encoder::Impl::transferSide(int t, int o, int grasp, int config, bool pick_side) {
   const std::array<int, 5> key{t, o, grasp, config, pick_side ? 1 : 0};
   if (auto it = transfer_sides.find(key); it != transfer_sides.end()) return it->second;
@@ -461,6 +667,12 @@ Lit Encoder::Impl::transferSide(int t, int o, int grasp, int config, bool pick_s
     const Access& acc = task.accesses[a];
     const Lit l = pick_side ? st.pick[a] : st.place[a];
     if (has(l) && acc.grasp == grasp && acc.config == config) lits.push_back(l);
+  }
+  for (int h : handovers_of[o]) {
+    const Handover& ho = task.handovers[h];
+    if (pick_side ? (ho.taker_grasp == grasp && ho.taker_config == config)
+                  : (ho.giver_grasp == grasp && ho.giver_config == config))
+      lits.push_back(st.handover[h]);
   }
   Lit side = kNone;
   if (lits.size() == 1) {
@@ -473,20 +685,90 @@ Lit Encoder::Impl::transferSide(int t, int o, int grasp, int config, bool pick_s
   return side;
 }
 
+// "In step t, `giver` hands an object to `taker`" (defined exactly), or kNone if it cannot. The
+// taker's motions then happen with the giver at its state-t configuration, not its state t-1 one.
+Lit Encoder::Impl::gives(int t, int giver, int taker) {
+  Step& st = step(t);
+  if (auto it = st.gives.find({giver, taker}); it != st.gives.end()) return it->second;
+  std::vector<Lit> lits;
+  for (std::size_t h = 0; h < task.handovers.size(); ++h) {
+    const Handover& ho = task.handovers[h];
+    if (has(st.handover[h]) && robotOf(ho.giver_config) == giver && robotOf(ho.taker_config) == taker)
+      lits.push_back(st.handover[h]);
+  }
+  Lit x = kNone;
+  if (!lits.empty()) {
+    x = s.newBool(name("Gv", {{'r', giver}, {'q', taker}, {'t', t}}));
+    std::vector<Lit> def{~x};
+    for (const Lit& l : lits) {
+      s.addClause({~l, x});
+      def.push_back(l);
+    }
+    s.addClause(def);
+  }
+  st.gives[{giver, taker}] = x;
+  return x;
+}
+
+// "In step t, object o is handed over to `taker`" (defined exactly), or kNone: during the
+// taker's motions o is in the giver's hand, not at its state t-1 placement.
+Lit Encoder::Impl::handedTo(int t, int o, int taker) {
+  Step& st = step(t);
+  if (auto it = st.handed.find({o, taker}); it != st.handed.end()) return it->second;
+  std::vector<Lit> lits;
+  for (int h : handovers_of[o])
+    if (robotOf(task.handovers[h].taker_config) == taker) lits.push_back(st.handover[h]);
+  Lit x = kNone;
+  if (!lits.empty()) {
+    x = s.newBool(name("Hd", {{'o', o}, {'r', taker}, {'t', t}}));
+    std::vector<Lit> def{~x};
+    for (const Lit& l : lits) {
+      s.addClause({~l, x});
+      def.push_back(l);
+    }
+    s.addClause(def);
+  }
+  st.handed[{o, taker}] = x;
+  return x;
+}
+
+// Appends to `clause` the literals of "p does not hold while robot `mover` moves in step t".
+void Encoder::Impl::holdsDuringMotion(std::vector<Lit>& clause, const Placed& p, int mover, int t) {
+  clause.push_back(~states[t - 1].loc[p.object][p.placement]);
+  const Lit handed = handedTo(t, p.object, mover);
+  if (has(handed)) clause.push_back(handed);
+}
+
 void Encoder::Impl::encodeStateConflict(const ConfigConflict& cc, int t) {
   const State& st = states[t];
   s.addClause({~st.conf[cc.config], ~st.loc[cc.placed.object][cc.placed.placement]});
 }
 
-// Where a transit ends (pick or push config, Go target) the robot may not collide with the state
-// before the step.
+// Where a transit ends (pick or push config, Go target, handover taker config, symbolic action
+// config) the robot may not collide with the state before the step.
 void Encoder::Impl::encodeTransitConflict(const ConfigConflict& cc, int t) {
-  s.addClause({~target(t, cc.config), ~states[t - 1].loc[cc.placed.object][cc.placed.placement]});
+  std::vector<Lit> c{~target(t, cc.config)};
+  holdsDuringMotion(c, cc.placed, robotOf(cc.config), t);
+  s.addClause(c);
+}
+
+// Nor with another robot where that one stands during the transit.
+void Encoder::Impl::encodeRobotTransitConflict(const RobotConflict& rc, int t) {
+  for (const auto& [mine, other] : {std::pair{rc.config_a, rc.config_b}, std::pair{rc.config_b, rc.config_a}}) {
+    const Lit g = gives(t, robotOf(other), robotOf(mine));
+    if (!has(g)) {
+      s.addClause({~target(t, mine), ~states[t - 1].conf[other]});
+    } else {
+      s.addClause({~target(t, mine), ~states[t - 1].conf[other], g});
+      s.addClause({~target(t, mine), ~states[t].conf[other], ~g});
+    }
+  }
 }
 
 void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
   if (b.from == b.to) return;  // an empty motion is never blocked
   const State& prev = states[t - 1];
+  const int mover = robotOf(b.from);
   std::vector<Lit> clause;
   if (b.carried_object < 0) {
     clause = {~prev.conf[b.from], ~target(t, b.to)};
@@ -499,12 +781,35 @@ void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
     if (!has(from) || !has(to)) return;
     clause = {~from, ~to};
   }
-  for (const Placed& p : b.blockers) clause.push_back(~prev.loc[p.object][p.placement]);
-  s.addClause(clause);
+  for (const Placed& p : b.blockers) holdsDuringMotion(clause, p, mover, t);
+  for (const FluentValue& v : b.blocking_fluents) clause.push_back(v.value ? ~prev.fluent[v.fluent] : prev.fluent[v.fluent]);
+  // Another robot stands at its state t-1 configuration during the mover's motions, unless it is
+  // handing an object to the mover in this step: then at its state t one.
+  std::vector<std::vector<Lit>> clauses{clause};
+  for (int c : b.blocking_configs) {
+    const Lit g = gives(t, robotOf(c), mover);
+    std::vector<std::vector<Lit>> next;
+    for (std::vector<Lit> cl : clauses) {
+      if (!has(g)) {
+        cl.push_back(~prev.conf[c]);
+        next.push_back(std::move(cl));
+        continue;
+      }
+      std::vector<Lit> during_handover = cl;
+      cl.push_back(~prev.conf[c]);
+      cl.push_back(g);
+      during_handover.push_back(~states[t].conf[c]);
+      during_handover.push_back(~g);
+      next.push_back(std::move(cl));
+      next.push_back(std::move(during_handover));
+    }
+    clauses = std::move(next);
+  }
+  for (const std::vector<Lit>& cl : clauses) s.addClause(cl);
 }
 
 void Encoder::Impl::addDetourSource(const MotionBlock& b) {
-  if (!opt.detours || b.carried_object >= 0 || b.from == b.to || is_source[b.from]) return;
+  if (!gated() || b.carried_object >= 0 || b.from == b.to || is_source[b.from]) return;
   is_source[b.from] = true;
   sources.push_back(b.from);
   relax = s.newBool(name("Relax", {{'v', static_cast<int>(sources.size())}}));
@@ -602,11 +907,14 @@ Lit Encoder::Impl::goal(int k) {
     for (int p : d.goal_placements) c.push_back(st.loc[o][p]);
     s.addClause(c);
   }
-  if (!task.goal_configs.empty()) {
+  for (const RobotDomain& r : task.robots) {
+    if (r.goal_configs.empty()) continue;
     std::vector<Lit> c{~g};
-    for (int cf : task.goal_configs) c.push_back(st.conf[cf]);
+    for (int cf : r.goal_configs) c.push_back(st.conf[cf]);
     s.addClause(c);
   }
+  for (std::size_t f = 0; f < task.fluents.size(); ++f)
+    if (task.fluents[f].goal >= 0) s.addClause({~g, task.fluents[f].goal == 1 ? st.fluent[f] : ~st.fluent[f]});
   if (opt.counting_bounds && k >= 1) encodeCountingBounds(k, g);
   goals[k] = g;
   return g;
@@ -614,46 +922,78 @@ Lit Encoder::Impl::goal(int k) {
 
 DiscretePlan Encoder::Impl::decode(int k) const {
   DiscretePlan plan;
-  int conf = task.start_config;
+  std::vector<int> conf;  // [r]
+  for (const RobotDomain& r : task.robots) conf.push_back(r.start_config);
+  auto on = [&](const Lit& l) { return has(l) && s.value(l); };
   for (int t = 1; t <= k; ++t) {
     const Step& st = step(t);
-    if (has(st.noop) && s.value(st.noop)) continue;
+    if (on(st.noop)) continue;
     DiscreteStep ds;
     bool found = false;
     for (std::size_t o = 0; o < st.move.size() && !found; ++o) {
-      if (!has(st.move[o]) || !s.value(st.move[o])) continue;
+      if (!on(st.move[o])) continue;
       ds.kind = DiscreteStep::Kind::Move;
       ds.object = static_cast<int>(o);
       for (int a : accesses_of[o]) {
-        if (has(st.pick[a]) && s.value(st.pick[a])) ds.pick_access = a;
-        if (has(st.place[a]) && s.value(st.place[a])) ds.place_access = a;
+        if (on(st.pick[a])) ds.pick_access = a;
+        if (on(st.place[a])) ds.place_access = a;
       }
+      for (int h : handovers_of[o])
+        if (on(st.handover[h])) ds.handover = h;
       if (ds.pick_access < 0 || ds.place_access < 0)
         throw std::logic_error("Encoder: model moves an object without pick and place accesses");
       const Access& a = task.accesses[ds.pick_access];
       const Access& b = task.accesses[ds.place_access];
-      plan.cost += task.motionCost(conf, a.config) + a.cost + task.motionCost(a.config, b.config) + b.cost;
-      conf = b.config;
+      const int r = robotOf(a.config);
+      plan.cost += task.motionCost(conf[r], a.config) + a.cost;
+      if (ds.handover >= 0) {
+        const Handover& h = task.handovers[ds.handover];
+        const int taker = robotOf(h.taker_config);
+        plan.cost += task.motionCost(a.config, h.giver_config) + h.cost + task.motionCost(conf[taker], h.taker_config) +
+                     task.motionCost(h.taker_config, b.config) + b.cost;
+        conf[r] = h.giver_config;
+        conf[taker] = b.config;
+      } else {
+        plan.cost += task.motionCost(a.config, b.config) + b.cost;
+        conf[r] = b.config;
+      }
       found = true;
     }
     for (std::size_t q = 0; q < st.push.size() && !found; ++q) {
-      if (!has(st.push[q]) || !s.value(st.push[q])) continue;
+      if (!on(st.push[q])) continue;
       const Push& p = task.pushes[q];
       ds.kind = DiscreteStep::Kind::Push;
       ds.object = p.object;
       ds.push = static_cast<int>(q);
-      plan.cost += task.motionCost(conf, p.config) + p.cost;
-      conf = p.config;
+      int& c = conf[robotOf(p.config)];
+      plan.cost += task.motionCost(c, p.config) + p.cost;
+      c = p.config;
       found = true;
     }
     for (int c = 0; c < task.num_configs && !found; ++c) {
-      if (!has(st.go[c]) || !s.value(st.go[c])) continue;
+      if (!on(st.go[c])) continue;
       ds.kind = DiscreteStep::Kind::Go;
       ds.config = c;
-      plan.cost += task.motionCost(conf, c);
-      conf = c;
+      int& cr = conf[robotOf(c)];
+      plan.cost += task.motionCost(cr, c);
+      cr = c;
       found = true;
     }
+    for (std::size_t a = 0; a < st.sym.size() && !found; ++a)
+      for (std::size_t i = 0; i < st.sym[a].size() && !found; ++i) {
+        if (!on(st.sym[a][i])) continue;
+        const SymbolicAction& sa = task.symbolic_actions[a];
+        ds.kind = DiscreteStep::Kind::Symbolic;
+        ds.symbolic = static_cast<int>(a);
+        plan.cost += sa.cost;
+        if (!sa.configs.empty()) {
+          ds.config = sa.configs[i];
+          int& cr = conf[robotOf(ds.config)];
+          plan.cost += task.motionCost(cr, ds.config);
+          cr = ds.config;
+        }
+        found = true;
+      }
     if (!found) throw std::logic_error("Encoder: model has no action at step " + std::to_string(t));
     plan.steps.push_back(ds);
   }
@@ -701,8 +1041,15 @@ void Encoder::addMotionBlock(const MotionBlock& block) {
   const DiscreteTask& task = impl_->task;
   validateConfig(task, block.from, "motion block");
   validateConfig(task, block.to, "motion block");
+  require(task.config_robot[block.from] == task.config_robot[block.to],
+          "motion block: from and to are configurations of different robots");
   require(block.carried_object < static_cast<int>(task.objects.size()), "motion block: carried object out of range");
   for (const Placed& p : block.blockers) validatePlaced(task, p, "motion block blocker");
+  for (int c : block.blocking_configs) {
+    validateConfig(task, c, "motion block blocking config");
+    require(task.config_robot[c] != task.config_robot[block.from], "motion block: a blocking config of the mover");
+  }
+  for (const FluentValue& v : block.blocking_fluents) validateFluent(task, v.fluent, "motion block");
   impl_->blocks.push_back(block);
   for (int t = 1; t <= impl_->horizon(); ++t) impl_->encodeBlock(block, t);
   impl_->addDetourSource(block);

@@ -97,7 +97,7 @@ class Refiner {
         if (carried < 0 && !answer.blockers.empty()) {
           for (const Placed& p : answer.blockers) out.conflicts.push_back({answer.config, p});
         } else {
-          out.blocks.push_back({from, to, carried, grasp, answer.blockers});
+          out.blocks.push_back({from, to, carried, grasp, answer.blockers, {}, {}});
         }
         break;
     }
@@ -107,7 +107,7 @@ class Refiner {
   // transit block the transfers of every object between pick and place configurations on the
   // two sides.
   void addBlocks(int from, int to, int carried, int grasp, const MotionAnswer& answer, Refinement& out) {
-    out.blocks.push_back({from, to, carried, grasp, answer.blockers});
+    out.blocks.push_back({from, to, carried, grasp, answer.blockers, {}, {}});
     std::vector<int> A = answer.from_side, B = answer.to_side;
     if (std::find(A.begin(), A.end(), from) == A.end()) A.push_back(from);
     if (std::find(B.begin(), B.end(), to) == B.end()) B.push_back(to);
@@ -119,7 +119,7 @@ class Refiner {
           pairs.insert({b, a});
         }
     pairs.erase({from, to});
-    for (const auto& [a, b] : pairs) out.extra_blocks.push_back({a, b, carried, grasp, answer.blockers});
+    for (const auto& [a, b] : pairs) out.extra_blocks.push_back({a, b, carried, grasp, answer.blockers, {}, {}});
     if (carried >= 0) return;
     std::set<int> in_a(A.begin(), A.end()), in_b(B.begin(), B.end());
     std::set<std::tuple<int, int, int, int>> transfers;
@@ -135,7 +135,7 @@ class Refiner {
           transfers.insert({pick.config, place.config, pick.object, pick.grasp});
       }
     }
-    for (const auto& [a, b, o, g] : transfers) out.extra_blocks.push_back({a, b, o, g, answer.blockers});
+    for (const auto& [a, b, o, g] : transfers) out.extra_blocks.push_back({a, b, o, g, answer.blockers, {}, {}});
   }
 
   const encoder::DiscreteTask& task_;

@@ -105,6 +105,7 @@ class Simulator {
         next.conf = step.config;
         break;
       }
+      case Kind::Symbolic: return fail(why, "symbolic steps are simulated in multi_robot_test.cpp");
     }
     if (!valid(next, why)) return std::nullopt;
     return next;
@@ -195,6 +196,7 @@ class Simulator {
       case Kind::Move: o << "move o" << st.object << " a" << st.pick_access << "->a" << st.place_access; break;
       case Kind::Push: o << "push q" << st.push; break;
       case Kind::Go: o << "go c" << st.config; break;
+      case Kind::Symbolic: o << "symbolic s" << st.symbolic; break;
     }
     return o.str();
   }
@@ -472,7 +474,7 @@ TEST(Encoder, PushClutterOutOfTheWay) {
   }
   Simulator sim(b.t);
   for (int from = 0; from < b.t.num_configs; ++from) {
-    const MotionBlock blk{from, b.cfg(xacc[0]), -1, -1, {{C, 0}}};
+    const MotionBlock blk{from, b.cfg(xacc[0]), -1, -1, {{C, 0}}, {}, {}};
     r.enc->addMotionBlock(blk);
     sim.addBlock(blk);
   }
@@ -489,7 +491,7 @@ TEST(Encoder, PushClutterOutOfTheWay) {
   // A non-clutter object cannot be pushed.
   b.t.objects[C].clutter = false;
   Session r2(b.t);
-  for (int from = 0; from < b.t.num_configs; ++from) r2.enc->addMotionBlock({from, b.cfg(xacc[0]), -1, -1, {{C, 0}}});
+  for (int from = 0; from < b.t.num_configs; ++from) r2.enc->addMotionBlock({from, b.cfg(xacc[0]), -1, -1, {{C, 0}}, {}, {}});
   for (int k = 0; k <= 3; ++k) EXPECT_EQ(r2.solve(k).status, SolveStatus::Unsat) << k;
 }
 
@@ -511,7 +513,7 @@ TEST(Encoder, LearnedBlocksCutPlansIncrementally) {
     const Access& place = b.t.accesses[o.plan.steps[0].place_access];
     EXPECT_TRUE(grasps_used.insert(pick.grasp).second) << "the cut plan came back";
     // The transfer is impossible whatever the other objects do.
-    const MotionBlock blk{pick.config, place.config, X, pick.grasp, {}};
+    const MotionBlock blk{pick.config, place.config, X, pick.grasp, {}, {}, {}};
     r.enc->addMotionBlock(blk);
     sim.addBlock(blk);
     EXPECT_FALSE(sim.check(o.plan));
@@ -524,7 +526,7 @@ TEST(Encoder, LearnedBlocksCutPlansIncrementally) {
   // Cut this one too (the empty-handed transit from the start to its first pick while X sits at
   // x0): the next plan at horizon 2 must find another way, then horizon 3 still works.
   const Access& first_pick = b.t.accesses[o2.plan.steps[0].pick_access];
-  const MotionBlock blk{0, first_pick.config, -1, -1, {{X, 0}}};
+  const MotionBlock blk{0, first_pick.config, -1, -1, {{X, 0}}, {}, {}};
   r.enc->addMotionBlock(blk);
   sim.addBlock(blk);
   EXPECT_FALSE(sim.check(o2.plan));
@@ -551,8 +553,8 @@ TEST(Encoder, BlocksAddedEarlyApplyToStepsEncodedLater) {
     Simulator sim(b.t);
     for (int k = 0; k <= encoded_first; ++k) r.solve(k);  // only steps up to encoded_first exist
     EXPECT_EQ(r.enc->stats().horizon, encoded_first);
-    for (const MotionBlock& blk : {MotionBlock{b.cfg(xa[1]), b.cfg(ya[0]), -1, -1, {}},
-                                   MotionBlock{b.cfg(ya[1]), b.cfg(xa[0]), -1, -1, {}}}) {
+    for (const MotionBlock& blk : {MotionBlock{b.cfg(xa[1]), b.cfg(ya[0]), -1, -1, {}, {}, {}},
+                                   MotionBlock{b.cfg(ya[1]), b.cfg(xa[0]), -1, -1, {}, {}, {}}}) {
       r.enc->addMotionBlock(blk);
       sim.addBlock(blk);
     }
@@ -594,10 +596,10 @@ TEST(Encoder, TransferBlockNamingTheCarriedObjectNeverApplies) {
   const int X = b.object(2, 0, {1});
   const std::vector<int> xa = b.accessEveryPlacement(X);
   Session r(b.t);
-  r.enc->addMotionBlock({b.cfg(xa[0]), b.cfg(xa[1]), X, 0, {{X, 0}}});
+  r.enc->addMotionBlock({b.cfg(xa[0]), b.cfg(xa[1]), X, 0, {{X, 0}}, {}, {}});
   const SolveOutcome o = r.solve(1);
   ASSERT_EQ(o.status, SolveStatus::Sat);
-  r.enc->addMotionBlock({b.cfg(xa[0]), b.cfg(xa[1]), X, 0, {}});  // this one does
+  r.enc->addMotionBlock({b.cfg(xa[0]), b.cfg(xa[1]), X, 0, {}, {}, {}});  // this one does
   EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat);
   EXPECT_EQ(r.solve(3).status, SolveStatus::Unsat);
 }
@@ -618,7 +620,7 @@ TEST(Encoder, RobotGoalWithGo) {
     EXPECT_EQ(o.plan.steps[0].config, target);
     EXPECT_TRUE(Simulator(b.t).check(o.plan));
     // The direct transit blocked: a waypoint.
-    const MotionBlock blk{0, target, -1, -1, {}};
+    const MotionBlock blk{0, target, -1, -1, {}, {}, {}};
     r.enc->addMotionBlock(blk);
     EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat);
     const SolveOutcome o2 = r.solve(2);
@@ -705,7 +707,7 @@ TEST(Encoder, InvalidTasksAndConstraintsThrow) {
     EXPECT_THROW(Encoder(t, *backend), std::invalid_argument);
   }
   Encoder enc(b.t, *backend);
-  EXPECT_THROW(enc.addMotionBlock({0, 1, -1, -1, {{0, 5}}}), std::invalid_argument);
+  EXPECT_THROW(enc.addMotionBlock({0, 1, -1, -1, {{0, 5}}, {}, {}}), std::invalid_argument);
   EXPECT_THROW(enc.addConfigConflict({7, {0, 0}}), std::invalid_argument);
   EXPECT_THROW(enc.solve(-1, later()), std::invalid_argument);
 }
@@ -979,7 +981,7 @@ Timing planTime(const DiscreteTask& task, EncoderOptions opt, bool fresh, int pl
     ++found;
     const DiscreteStep& first = o.plan.steps.at(0);
     const Access& pick = task.accesses[first.pick_access];
-    blocks.push_back({pick.config, task.accesses[first.place_access].config, first.object, pick.grasp, {}});
+    blocks.push_back({pick.config, task.accesses[first.place_access].config, first.object, pick.grasp, {}, {}, {}});
     if (!fresh) r->enc->addMotionBlock(blocks.back());
   }
   return {std::chrono::duration<double>(Clock::now() - start).count(), k};

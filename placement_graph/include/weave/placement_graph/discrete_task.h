@@ -1,16 +1,25 @@
 // The discrete task: the placement graph as the SMT encoder sees it, index-based, with no
 // geometry. Built by buildPlacementGraph; encoded by weave::encoder (docs/encoding.md).
 //
-// One robot with a finite set of base configurations. Each object has a finite set of placements.
-// A step of a plan is a macro action:
-//   Move(o, a_pick, a_place): transit from the current configuration to the pick access a_pick
-//     of o at its current placement, pick, transfer holding o to a_place, place o at a_place's
-//     placement. Both accesses use the same grasp.
-//   Push(o, push): clutter o is pushed from push.from to push.to, the robot standing at
-//     push.config.
-//   Go(c): transit to configuration c (robot goals).
-// Frame axioms keep everything else. Conflicts and blockers are pairs or sets of literals that
-// may not hold together.
+// Robots, each with its own finite set of configurations (config_robot[c] says whose c is).
+// Each object has a finite set of placements; symbolic fluents are Booleans. A step of a plan
+// is one macro action:
+//   Move(o, a_pick, a_place): the robot of a_pick transits to it from where it stands, picks o at
+//     its current placement, transfers holding o to a_place, places o at a_place's placement.
+//     Both accesses use the same grasp and belong to the same robot.
+//   Move with a handover h: the giver (robot of a_pick == robot of h.giver_config) picks o at
+//     a_pick and transfers it to h.giver_config; then the taker transits to h.taker_config, takes
+//     o with h.taker_grasp, transfers it to a_place (the taker's) and places it. The giver ends
+//     at h.giver_config.
+//   Push(o, push): clutter o is pushed from push.from to push.to, its robot at push.config.
+//   Go(c): the robot of c transits to c (robot goals).
+//   Symbolic(s, c): a symbolic action (from PDDL): its robot transits to c (one of s.configs;
+//     no robot and no motion when s.configs is empty), then its effects on fluents apply.
+// Frame axioms keep everything else. Conflicts and blockers are sets of literals that may not
+// hold together.
+//
+// A task with an empty `robots` list has one robot: start_config, goal_configs and robot_hands
+// describe it, and every configuration is its (the single-robot shorthand).
 //
 //   DiscreteTask task;
 //   task.num_configs = 3; task.start_config = 0;
@@ -65,16 +74,70 @@ struct ConfigConflict {
   Placed placed;
 };
 
+// A robot of a multi-robot task.
+struct RobotDomain {
+  std::string name;
+  int start_config = 0;
+  std::vector<int> goal_configs;  // the robot ends at one of these; empty = anywhere
+  int hands = 2;
+};
+
+// Object `object` passes from the robot standing at giver_config, holding it with giver_grasp, to
+// the robot standing at taker_config, which takes it with taker_grasp.
+struct Handover {
+  int object = -1;
+  int giver_grasp = -1, giver_config = -1;
+  int taker_grasp = -1, taker_config = -1;
+  double cost = 0.0;
+};
+
+// Two robots may not stand at config_a and config_b at the same time.
+struct RobotConflict {
+  int config_a = -1, config_b = -1;
+};
+
+struct Fluent {
+  std::string name;
+  bool initial = false;
+  int goal = -1;  // -1: no goal, 0: must end false, 1: must end true
+};
+
+struct FluentValue {
+  int fluent = -1;
+  bool value = true;
+  bool operator==(const FluentValue& o) const { return fluent == o.fluent && value == o.value; }
+};
+
+// A symbolic action (grounded, STRIPS with geometric preconditions). Delete effects apply
+// before add effects, as in PDDL.
+struct SymbolicAction {
+  std::string name;
+  std::vector<int> configs;  // its robot stands at one of these; empty = no robot involved
+  std::vector<FluentValue> preconditions;
+  // Each inner list is a disjunction: one of these (object, placement) holds before the step.
+  std::vector<std::vector<Placed>> placed_preconditions;
+  std::vector<int> add, del;  // fluents
+  double cost = 0.0;
+};
+
 struct DiscreteTask {
   int num_configs = 0;
+  // Single-robot shorthand (robots empty): the robot's start, hands and goal configurations.
   int start_config = 0;
   int robot_hands = 2;
+  // Several robots: each configuration belongs to one (config_robot, num_configs entries).
+  std::vector<RobotDomain> robots;
+  std::vector<int> config_robot;
+  std::vector<Handover> handovers;
+  std::vector<RobotConflict> robot_conflicts;
+  std::vector<Fluent> fluents;
+  std::vector<SymbolicAction> symbolic_actions;
   std::vector<ObjectDomain> objects;
   std::vector<Access> accesses;
   std::vector<Push> pushes;
   std::vector<PlacementConflict> placement_conflicts;
   std::vector<ConfigConflict> config_conflicts;
-  // Robot goal: the final configuration is one of these; empty = none.
+  // Single-robot shorthand: the final configuration is one of these; empty = none.
   std::vector<int> goal_configs;
   // Estimated motion cost between configurations (row-major num_configs^2), for plan costs.
   std::vector<double> motion_cost;

@@ -1,0 +1,588 @@
+// The encoder with several robots, handovers, fluents and symbolic actions, against an
+// independent simulator of the semantics in placement_graph/discrete_task.h (written from that
+// contract, not from the encoder): every plan is replayed, and on random small tasks every
+// Sat/Unsat answer is compared with breadth-first search over the simulator's states.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "weave/encoder/encoder.h"
+
+namespace weave::encoder {
+namespace {
+
+using Kind = DiscreteStep::Kind;
+
+std::chrono::steady_clock::time_point later() { return std::chrono::steady_clock::now() + std::chrono::seconds(120); }
+
+bool in(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+struct State {
+  std::vector<int> loc;   // [o]
+  std::vector<int> conf;  // [r]
+  std::vector<bool> fluent;
+  bool operator<(const State& o) const {
+    if (loc != o.loc) return loc < o.loc;
+    if (conf != o.conf) return conf < o.conf;
+    return fluent < o.fluent;
+  }
+};
+
+// What is where while a robot moves: objects in the hand are at placement -1.
+struct World {
+  std::vector<int> loc;
+  std::vector<int> conf;
+  std::vector<bool> fluent;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(DiscreteTask task, std::vector<MotionBlock> blocks = {})
+      : t_(std::move(task)), blocks_(std::move(blocks)) {}
+
+  State initial() const {
+    State s;
+    for (const ObjectDomain& o : t_.objects) s.loc.push_back(o.initial_placement);
+    for (const RobotDomain& r : t_.robots) s.conf.push_back(r.start_config);
+    for (const Fluent& f : t_.fluents) s.fluent.push_back(f.initial);
+    return s;
+  }
+
+  bool goal(const State& s) const {
+    for (std::size_t o = 0; o < t_.objects.size(); ++o) {
+      const std::vector<int>& g = t_.objects[o].goal_placements;
+      if (!g.empty() && !in(g, s.loc[o])) return false;
+    }
+    for (std::size_t r = 0; r < t_.robots.size(); ++r) {
+      const std::vector<int>& g = t_.robots[r].goal_configs;
+      if (!g.empty() && !in(g, s.conf[r])) return false;
+    }
+    for (std::size_t f = 0; f < t_.fluents.size(); ++f)
+      if (t_.fluents[f].goal >= 0 && (t_.fluents[f].goal == 1) != s.fluent[f]) return false;
+    return true;
+  }
+
+  int robot(int config) const { return t_.config_robot[config]; }
+
+  std::optional<State> apply(const State& s, const DiscreteStep& st, double& cost, std::string& why) const {
+    State n = s;
+    World w{s.loc, s.conf, s.fluent};
+    switch (st.kind) {
+      case Kind::Move: {
+        const int o = st.object;
+        if (st.pick_access < 0 || st.place_access < 0) return fail(why, "no accesses");
+        const Access& a = t_.accesses[st.pick_access];
+        const Access& b = t_.accesses[st.place_access];
+        if (a.object != o || b.object != o) return fail(why, "access of another object");
+        if (a.placement != s.loc[o]) return fail(why, "pick not at the object's placement");
+        if (b.placement == s.loc[o]) return fail(why, "place at the current placement");
+        const int r1 = robot(a.config);
+        if (t_.objects[o].hands > t_.robots[r1].hands) return fail(why, "giver lacks hands");
+        if (!transit(r1, s.conf[r1], a.config, w)) return fail(why, "transit to pick blocked");
+        cost += t_.motionCost(s.conf[r1], a.config) + a.cost;
+        w.loc[o] = -1;
+        if (st.handover < 0) {
+          if (robot(b.config) != r1 || a.grasp != b.grasp) return fail(why, "place by another robot or grasp");
+          if (blocked(a.config, b.config, o, a.grasp, w)) return fail(why, "transfer blocked");
+          cost += t_.motionCost(a.config, b.config) + b.cost;
+          n.conf[r1] = b.config;
+        } else {
+          const Handover& h = t_.handovers[st.handover];
+          const int r2 = robot(h.taker_config);
+          if (h.object != o || robot(h.giver_config) != r1 || h.giver_grasp != a.grasp) return fail(why, "bad giver");
+          if (robot(b.config) != r2 || h.taker_grasp != b.grasp) return fail(why, "bad taker");
+          if (t_.objects[o].hands > t_.robots[r2].hands) return fail(why, "taker lacks hands");
+          if (blocked(a.config, h.giver_config, o, a.grasp, w)) return fail(why, "giver transfer blocked");
+          w.conf[r1] = h.giver_config;
+          if (!transit(r2, s.conf[r2], h.taker_config, w)) return fail(why, "taker transit blocked");
+          if (blocked(h.taker_config, b.config, o, h.taker_grasp, w)) return fail(why, "taker transfer blocked");
+          cost += t_.motionCost(a.config, h.giver_config) + h.cost + t_.motionCost(s.conf[r2], h.taker_config) +
+                  t_.motionCost(h.taker_config, b.config) + b.cost;
+          n.conf[r1] = h.giver_config;
+          n.conf[r2] = b.config;
+        }
+        n.loc[o] = b.placement;
+        break;
+      }
+      case Kind::Push: {
+        const Push& p = t_.pushes[st.push];
+        const int r = robot(p.config);
+        if (!t_.objects[p.object].clutter || s.loc[p.object] != p.from) return fail(why, "bad push");
+        if (!transit(r, s.conf[r], p.config, w)) return fail(why, "transit to push blocked");
+        cost += t_.motionCost(s.conf[r], p.config) + p.cost;
+        n.loc[p.object] = p.to;
+        n.conf[r] = p.config;
+        break;
+      }
+      case Kind::Go: {
+        const int r = robot(st.config);
+        if (!transit(r, s.conf[r], st.config, w)) return fail(why, "transit blocked");
+        cost += t_.motionCost(s.conf[r], st.config);
+        n.conf[r] = st.config;
+        break;
+      }
+      case Kind::Symbolic: {
+        const SymbolicAction& a = t_.symbolic_actions[st.symbolic];
+        for (const FluentValue& v : a.preconditions)
+          if (s.fluent[v.fluent] != v.value) return fail(why, "fluent precondition");
+        for (const std::vector<Placed>& any : a.placed_preconditions) {
+          bool ok = false;
+          for (const Placed& p : any) ok = ok || s.loc[p.object] == p.placement;
+          if (!ok) return fail(why, "placed precondition");
+        }
+        if (a.configs.empty() != (st.config < 0)) return fail(why, "robot config mismatch");
+        if (st.config >= 0) {
+          if (!in(a.configs, st.config)) return fail(why, "not one of the action's configs");
+          const int r = robot(st.config);
+          if (!transit(r, s.conf[r], st.config, w)) return fail(why, "transit blocked");
+          cost += t_.motionCost(s.conf[r], st.config);
+          n.conf[r] = st.config;
+        }
+        cost += a.cost;
+        for (int f : a.del) n.fluent[f] = false;
+        for (int f : a.add) n.fluent[f] = true;
+        break;
+      }
+    }
+    for (const PlacementConflict& pc : t_.placement_conflicts)
+      if (n.loc[pc.a.object] == pc.a.placement && n.loc[pc.b.object] == pc.b.placement)
+        return fail(why, "placement conflict");
+    for (const ConfigConflict& cc : t_.config_conflicts)
+      if (n.conf[robot(cc.config)] == cc.config && n.loc[cc.placed.object] == cc.placed.placement)
+        return fail(why, "config conflict");
+    for (const RobotConflict& rc : t_.robot_conflicts)
+      if (n.conf[robot(rc.config_a)] == rc.config_a && n.conf[robot(rc.config_b)] == rc.config_b)
+        return fail(why, "robot conflict");
+    return n;
+  }
+
+  testing::AssertionResult check(const DiscretePlan& plan) const {
+    State s = initial();
+    double cost = 0;
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      std::string why;
+      const std::optional<State> n = apply(s, plan.steps[i], cost, why);
+      if (!n) return testing::AssertionFailure() << "step " << i << ": " << why;
+      s = *n;
+    }
+    if (!goal(s)) return testing::AssertionFailure() << "the plan does not reach the goal";
+    if (std::abs(cost - plan.cost) > 1e-9) return testing::AssertionFailure() << "cost " << plan.cost << " vs " << cost;
+    return testing::AssertionSuccess();
+  }
+
+  std::vector<DiscreteStep> allSteps() const {
+    std::vector<DiscreteStep> v;
+    const int n_acc = static_cast<int>(t_.accesses.size());
+    for (int a = 0; a < n_acc; ++a)
+      for (int b = 0; b < n_acc; ++b) {
+        if (t_.accesses[a].object != t_.accesses[b].object) continue;
+        for (int h = -1; h < static_cast<int>(t_.handovers.size()); ++h) {
+          DiscreteStep st;
+          st.kind = Kind::Move;
+          st.object = t_.accesses[a].object;
+          st.pick_access = a;
+          st.place_access = b;
+          st.handover = h;
+          v.push_back(st);
+        }
+      }
+    for (std::size_t q = 0; q < t_.pushes.size(); ++q) {
+      DiscreteStep st;
+      st.kind = Kind::Push;
+      st.push = static_cast<int>(q);
+      v.push_back(st);
+    }
+    for (int c = 0; c < t_.num_configs; ++c) {
+      DiscreteStep st;
+      st.kind = Kind::Go;
+      st.config = c;
+      v.push_back(st);
+    }
+    for (std::size_t a = 0; a < t_.symbolic_actions.size(); ++a) {
+      std::vector<int> cs = t_.symbolic_actions[a].configs;
+      if (cs.empty()) cs.push_back(-1);
+      for (int c : cs) {
+        DiscreteStep st;
+        st.kind = Kind::Symbolic;
+        st.symbolic = static_cast<int>(a);
+        st.config = c;
+        v.push_back(st);
+      }
+    }
+    return v;
+  }
+
+  int shortest(int max_depth) const {
+    std::set<State> seen{initial()}, frontier{initial()};
+    const std::vector<DiscreteStep> steps = allSteps();
+    for (int d = 0; d <= max_depth; ++d) {
+      for (const State& s : frontier)
+        if (goal(s)) return d;
+      std::set<State> next;
+      for (const State& s : frontier)
+        for (const DiscreteStep& st : steps) {
+          double cost = 0;
+          std::string why;
+          if (auto n = apply(s, st, cost, why))
+            if (seen.insert(*n).second) next.insert(*n);
+        }
+      frontier = std::move(next);
+    }
+    return -1;
+  }
+
+ private:
+  static std::nullopt_t fail(std::string& why, const std::string& w) {
+    why = w;
+    return std::nullopt;
+  }
+
+  // Robot r moves empty-handed from `from` to `to` in world w (r's own entry ignored): allowed
+  // unless blocked, and `to` must not collide with w.
+  bool transit(int r, int from, int to, const World& w) const {
+    if (blocked(from, to, -1, -1, w)) return false;
+    for (const ConfigConflict& cc : t_.config_conflicts)
+      if (cc.config == to && w.loc[cc.placed.object] == cc.placed.placement) return false;
+    for (const RobotConflict& rc : t_.robot_conflicts) {
+      const int other = rc.config_a == to ? rc.config_b : rc.config_b == to ? rc.config_a : -1;
+      if (other >= 0 && robot(other) != r && w.conf[robot(other)] == other) return false;
+    }
+    return true;
+  }
+
+  bool blocked(int from, int to, int carried, int grasp, const World& w) const {
+    if (from == to) return false;
+    for (const MotionBlock& b : blocks_) {
+      if (b.from != from || b.to != to || b.carried_object != carried) continue;
+      if (carried >= 0 && b.carried_grasp != grasp) continue;
+      bool all = true;
+      for (const Placed& p : b.blockers) all = all && w.loc[p.object] == p.placement;
+      for (int c : b.blocking_configs) all = all && w.conf[robot(c)] == c;
+      for (const FluentValue& v : b.blocking_fluents) all = all && w.fluent[v.fluent] == v.value;
+      if (all) return true;
+    }
+    return false;
+  }
+
+  DiscreteTask t_;
+  std::vector<MotionBlock> blocks_;
+};
+
+struct Session {
+  std::unique_ptr<SmtBackend> backend = makeZ3Backend();
+  std::unique_ptr<Encoder> enc;
+  Session(const DiscreteTask& task, EncoderOptions opt) : enc(std::make_unique<Encoder>(task, *backend, opt)) {}
+  SolveOutcome solve(int k) { return enc->solve(k, later()); }
+};
+
+// A two-robot builder: configurations belong to the robot they are made for.
+struct Builder {
+  DiscreteTask t;
+  explicit Builder(int robots = 2) {
+    for (int r = 0; r < robots; ++r) t.robots.push_back({"r" + std::to_string(r), config(r), {}, 2});
+  }
+  int config(int robot) {
+    t.config_robot.push_back(robot);
+    return t.num_configs++;
+  }
+  int object(int placements, int initial, std::vector<int> goals) {
+    t.objects.push_back({"o" + std::to_string(t.objects.size()), placements, initial, std::move(goals), 1, false});
+    return static_cast<int>(t.objects.size()) - 1;
+  }
+  int access(int robot, int o, int p, int grasp = 0) {
+    t.accesses.push_back({o, p, grasp, config(robot), 0.0});
+    return static_cast<int>(t.accesses.size()) - 1;
+  }
+  int handover(int o, int giver, int taker) {
+    t.handovers.push_back({o, 0, config(giver), 0, config(taker), 0.0});
+    return static_cast<int>(t.handovers.size()) - 1;
+  }
+  int fluent(bool initial, int goal) {
+    t.fluents.push_back({"f" + std::to_string(t.fluents.size()), initial, goal});
+    return static_cast<int>(t.fluents.size()) - 1;
+  }
+  int cfg(int access) const { return t.accesses[access].config; }
+};
+
+// Two rooms. o0 starts in room L (placement 0) and must reach room R (placement 1). Robot 0 works
+// in L, robot 1 in R; neither reaches the other room. Only a handover through the window moves it.
+TEST(MultiRobot, HandoverThroughAWindow) {
+  Builder b;
+  const int o = b.object(2, 0, {1});
+  const int pick = b.access(0, o, 0);
+  const int place = b.access(1, o, 1);
+  const int h = b.handover(o, 0, 1);
+  for (bool counting : {true, false}) {
+    EncoderOptions opt;
+    opt.counting_bounds = counting;
+    Session r(b.t, opt);
+    EXPECT_EQ(r.enc->lowerBound(), 1);
+    EXPECT_EQ(r.solve(0).status, SolveStatus::Unsat);
+    const SolveOutcome out = r.solve(1);
+    ASSERT_EQ(out.status, SolveStatus::Sat);
+    ASSERT_EQ(out.plan.steps.size(), 1u);
+    EXPECT_EQ(out.plan.steps[0].pick_access, pick);
+    EXPECT_EQ(out.plan.steps[0].handover, h);
+    EXPECT_EQ(out.plan.steps[0].place_access, place);
+    EXPECT_TRUE(Simulator(b.t).check(out.plan));
+    // The taker's transit to the window (from anywhere) blocked while the giver stands at its
+    // handover spot: robots in each other's way. The taker then goes to the window first and
+    // waits there (its transit in the handover step is empty).
+    const Handover& ho = b.t.handovers[h];
+    std::vector<MotionBlock> blocks;
+    for (int c = 0; c < b.t.num_configs; ++c)
+      if (b.t.config_robot[c] == 1 && c != ho.taker_config)
+        blocks.push_back({c, ho.taker_config, -1, -1, {}, {ho.giver_config}, {}});
+    for (const MotionBlock& blk : blocks) r.enc->addMotionBlock(blk);
+    EXPECT_EQ(Simulator(b.t, blocks).shortest(4), 2);
+    EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat);
+    const SolveOutcome wait = r.solve(2);
+    ASSERT_EQ(wait.status, SolveStatus::Sat);
+    ASSERT_EQ(wait.plan.steps.size(), 2u);
+    EXPECT_EQ(wait.plan.steps[0].kind, Kind::Go);
+    EXPECT_EQ(wait.plan.steps[0].config, ho.taker_config);
+    EXPECT_EQ(wait.plan.steps[1].handover, h);
+    EXPECT_TRUE(Simulator(b.t, blocks).check(wait.plan));
+    // And if the giver at its spot also blocks the taker's transfer away, nothing works.
+    blocks.push_back({ho.taker_config, b.cfg(place), o, 0, {}, {ho.giver_config}, {}});
+    r.enc->addMotionBlock(blocks.back());
+    EXPECT_EQ(Simulator(b.t, blocks).shortest(4), -1);
+    for (int k = 1; k <= 4; ++k) EXPECT_EQ(r.solve(k).status, SolveStatus::Unsat) << k;
+  }
+}
+
+// Problem 1 of the forklift paper in miniature: the big box sits in the passage; robot 0 can put
+// it aside, then robot 1 carries the flat box through; or robot 0 hands the flat box over.
+TEST(MultiRobot, BigBoxAsideOrHandover) {
+  for (bool with_handover : {true, false}) {
+    Builder b;
+    const int flat = b.object(2, 0, {1});
+    const int big = b.object(2, 0, {});
+    b.access(1, flat, 0);
+    const int place_by_1 = b.access(1, flat, 1);
+    const int flat_pick_0 = b.access(0, flat, 0);
+    b.access(0, big, 0);
+    b.access(0, big, 1);
+    if (with_handover) b.handover(flat, 0, 1);
+    // Robot 1's transfer of the flat box to its goal is blocked while the big box is in the passage.
+    std::vector<MotionBlock> blocks{{b.cfg(0), b.cfg(place_by_1), flat, 0, {{big, 0}}, {}, {}}};
+    Simulator sim(b.t, blocks);
+    Session r(b.t, {});
+    for (const MotionBlock& blk : blocks) r.enc->addMotionBlock(blk);
+    const int expected = with_handover ? 1 : 2;
+    EXPECT_EQ(sim.shortest(4), expected);
+    int k = r.enc->lowerBound();
+    SolveOutcome out;
+    for (; k <= 4; ++k)
+      if ((out = r.solve(k)).status == SolveStatus::Sat) break;
+    ASSERT_EQ(k, expected);
+    EXPECT_TRUE(sim.check(out.plan));
+    if (with_handover) EXPECT_EQ(out.plan.steps[0].pick_access, flat_pick_0);
+    else EXPECT_EQ(out.plan.steps[0].object, big);
+  }
+}
+
+// Problem 2 in miniature: a door blocks robot 1's way to its goal until a key opens it.
+// get-key needs robot 0 at the key position; open-door needs the key and robot 0 at the door.
+TEST(MultiRobot, DoorAndKey) {
+  Builder b;
+  const int key_pos = b.config(0), door_pos = b.config(0), goal = b.config(1);
+  b.t.robots[1].goal_configs = {goal};
+  const int have_key = b.fluent(false, -1), open = b.fluent(false, -1);
+  b.t.symbolic_actions.push_back({"get-key", {key_pos}, {}, {}, {have_key}, {}, 1.0});
+  b.t.symbolic_actions.push_back({"open-door", {door_pos}, {{have_key, true}}, {}, {open}, {}, 1.0});
+  // Robot 1's transit to its goal is blocked while the door is closed.
+  const std::vector<MotionBlock> blocks{{b.t.robots[1].start_config, goal, -1, -1, {}, {}, {{open, false}}}};
+  Simulator sim(b.t, blocks);
+  EXPECT_EQ(sim.shortest(5), 3);
+  for (bool counting : {true, false}) {
+    EncoderOptions opt;
+    opt.counting_bounds = counting;
+    Session r(b.t, opt);
+    for (const MotionBlock& blk : blocks) r.enc->addMotionBlock(blk);
+    EXPECT_EQ(r.enc->lowerBound(), 1);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.solve(k).status, SolveStatus::Unsat) << k;
+    const SolveOutcome out = r.solve(3);
+    ASSERT_EQ(out.status, SolveStatus::Sat);
+    ASSERT_EQ(out.plan.steps.size(), 3u);
+    EXPECT_EQ(out.plan.steps[0].kind, Kind::Symbolic);
+    EXPECT_EQ(out.plan.steps[0].symbolic, 0);
+    EXPECT_EQ(out.plan.steps[1].symbolic, 1);
+    EXPECT_EQ(out.plan.steps[2].kind, Kind::Go);
+    EXPECT_TRUE(sim.check(out.plan));
+    EXPECT_DOUBLE_EQ(out.plan.cost, 2.0);
+  }
+}
+
+// A robot parked where the other must pass has to get out of the way (a Go to a configuration
+// that is no goal), which the multi-robot encoding always allows.
+TEST(MultiRobot, RobotStepsAside) {
+  Builder b;
+  const int aside = b.config(1), goal = b.config(0);
+  b.t.robots[0].goal_configs = {goal};
+  const std::vector<MotionBlock> blocks{{b.t.robots[0].start_config, goal, -1, -1, {}, {b.t.robots[1].start_config}, {}}};
+  Simulator sim(b.t, blocks);
+  EXPECT_EQ(sim.shortest(4), 2);
+  Session r(b.t, {});
+  r.enc->addMotionBlock(blocks[0]);
+  EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat);
+  const SolveOutcome out = r.solve(2);
+  ASSERT_EQ(out.status, SolveStatus::Sat);
+  EXPECT_EQ(out.plan.steps[0].config, aside);
+  EXPECT_TRUE(sim.check(out.plan));
+}
+
+TEST(MultiRobot, InvalidTasksThrow) {
+  Builder b;
+  b.object(2, 0, {1});
+  b.access(0, 0, 0);
+  auto expectThrow = [](DiscreteTask t) {
+    auto backend = makeZ3Backend();
+    EXPECT_THROW(Encoder(t, *backend), std::invalid_argument);
+  };
+  DiscreteTask t = b.t;
+  t.config_robot.pop_back();
+  expectThrow(t);
+  t = b.t;
+  t.robots[1].start_config = t.robots[0].start_config;
+  expectThrow(t);
+  t = b.t;
+  t.handovers.push_back({0, 0, 0, 0, 2, 0.0});  // configs 0 and 2 are both robot 0's
+  expectThrow(t);
+  t = b.t;
+  t.robot_conflicts.push_back({0, 2});
+  expectThrow(t);
+  t = b.t;
+  t.symbolic_actions.push_back({"x", {}, {{3, true}}, {}, {}, {}, 0.0});
+  expectThrow(t);
+  auto backend = makeZ3Backend();
+  Encoder enc(b.t, *backend);
+  EXPECT_THROW(enc.addMotionBlock({0, 1, -1, -1, {}, {}, {}}), std::invalid_argument);  // two robots
+  EXPECT_THROW(enc.addMotionBlock({0, 2, -1, -1, {}, {0}, {}}), std::invalid_argument);  // blocked by itself
+}
+
+// Random small tasks with two robots, handovers, robot conflicts, fluents, symbolic actions and
+// blocks of every kind: Sat at k exactly when breadth-first search finds a plan of <= k steps.
+DiscreteTask randomTask(std::mt19937& rng) {
+  auto coin = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  Builder b;
+  for (int r = 0; r < 2; ++r)
+    for (int i = 0; i < 2; ++i) b.config(r);
+  const int n_obj = 1 + pick(2);
+  for (int o = 0; o < n_obj; ++o) {
+    const int places = 2 + pick(2);
+    b.object(places, 0, coin(0.8) ? std::vector<int>{places - 1} : std::vector<int>{});
+    for (int p = 0; p < places; ++p)
+      for (int r = 0; r < 2; ++r)
+        if (coin(0.5)) b.t.accesses.push_back({o, p, pick(2), coin(0.5) ? b.config(r) : pick(b.t.num_configs), 0.5});
+    if (coin(0.6)) b.t.handovers.push_back({o, pick(2), b.config(0), pick(2), b.config(1), 0.25});
+    if (coin(0.4)) b.t.handovers.push_back({o, pick(2), b.config(1), pick(2), b.config(0), 0.25});
+  }
+  // Accesses made with pick(num_configs) may name a config of the other robot: harmless.
+  if (n_obj == 2 && coin(0.5)) b.t.placement_conflicts.push_back({{0, 1}, {1, 1}});
+  for (int i = 0; i < 2; ++i) {
+    const int c1 = pick(b.t.num_configs), c2 = pick(b.t.num_configs);
+    if (b.t.config_robot[c1] != b.t.config_robot[c2] && coin(0.5)) b.t.robot_conflicts.push_back({c1, c2});
+  }
+  if (coin(0.3)) b.t.config_conflicts.push_back({pick(b.t.num_configs), {0, 0}});
+  const int n_fl = pick(3);
+  for (int f = 0; f < n_fl; ++f) b.fluent(coin(0.3), coin(0.5) ? 1 : -1);
+  for (int a = 0; a < 2 * n_fl; ++a) {
+    SymbolicAction s;
+    s.name = "s" + std::to_string(a);
+    if (coin(0.7)) s.configs = {pick(b.t.num_configs)};
+    if (coin(0.5)) s.preconditions.push_back({pick(n_fl), coin(0.5)});
+    if (coin(0.3)) s.placed_preconditions.push_back({{0, 0}, {0, 1}});
+    s.add = {pick(n_fl)};
+    if (coin(0.4)) s.del = {pick(n_fl)};
+    s.cost = 1.0;
+    b.t.symbolic_actions.push_back(s);
+  }
+  if (coin(0.4)) b.t.robots[pick(2)].goal_configs = {};
+  if (coin(0.3)) {
+    const int r = pick(2);
+    for (int c = 0; c < b.t.num_configs; ++c)
+      if (b.t.config_robot[c] == r && coin(0.3)) b.t.robots[r].goal_configs.push_back(c);
+  }
+  b.t.motion_cost.resize(static_cast<std::size_t>(b.t.num_configs) * b.t.num_configs);
+  for (double& c : b.t.motion_cost) c = 0.1 * pick(5);
+  return b.t;
+}
+
+std::vector<MotionBlock> randomBlocks(const DiscreteTask& t, std::mt19937& rng, int n) {
+  auto pick = [&](int k) { return std::uniform_int_distribution<int>(0, k - 1)(rng); };
+  std::vector<MotionBlock> out;
+  while (static_cast<int>(out.size()) < n) {
+    MotionBlock b;
+    b.from = pick(t.num_configs);
+    b.to = pick(t.num_configs);
+    if (t.config_robot[b.from] != t.config_robot[b.to]) continue;
+    if (pick(2) == 0) {
+      b.carried_object = pick(static_cast<int>(t.objects.size()));
+      b.carried_grasp = pick(2);
+    }
+    const int o = pick(static_cast<int>(t.objects.size()));
+    if (pick(2) == 0) b.blockers.push_back({o, pick(t.objects[o].num_placements)});
+    if (pick(2) == 0) {
+      const int c = pick(t.num_configs);
+      if (t.config_robot[c] != t.config_robot[b.from]) b.blocking_configs.push_back(c);
+    }
+    if (!t.fluents.empty() && pick(2) == 0)
+      b.blocking_fluents.push_back({pick(static_cast<int>(t.fluents.size())), pick(2) == 0});
+    out.push_back(b);
+  }
+  return out;
+}
+
+TEST(MultiRobot, RandomTasksAgreeWithBreadthFirstSearch) {
+  std::mt19937 rng(11);
+  int sat = 0, unsat = 0, with_handover_plans = 0;
+  for (int i = 0; i < 60; ++i) {
+    const DiscreteTask task = randomTask(rng);
+    const std::vector<MotionBlock> early = randomBlocks(task, rng, 3), late = randomBlocks(task, rng, 3);
+    std::vector<MotionBlock> all = early;
+    all.insert(all.end(), late.begin(), late.end());
+    const int depth = 5;
+    const int before = Simulator(task, early).shortest(depth);
+    const int after = Simulator(task, all).shortest(depth);
+    for (bool counting : {true, false}) {
+      EncoderOptions opt;
+      opt.counting_bounds = counting;
+      Session r(task, opt);
+      for (const MotionBlock& b : early) r.enc->addMotionBlock(b);
+      for (int k = 0; k <= depth; ++k) {
+        const SolveOutcome o = r.solve(k);
+        ASSERT_EQ(o.status == SolveStatus::Sat, before >= 0 && before <= k) << "task " << i << " k " << k;
+        if (o.status == SolveStatus::Sat) {
+          EXPECT_TRUE(Simulator(task, early).check(o.plan)) << "task " << i << " k " << k;
+          for (const DiscreteStep& s : o.plan.steps) with_handover_plans += s.handover >= 0 ? 1 : 0;
+        }
+      }
+      for (const MotionBlock& b : late) r.enc->addMotionBlock(b);
+      for (int k = depth; k >= 0; --k) {
+        const SolveOutcome o = r.solve(k);
+        ASSERT_EQ(o.status == SolveStatus::Sat, after >= 0 && after <= k) << "task " << i << " k " << k << " (late)";
+        if (o.status == SolveStatus::Sat) {
+          EXPECT_TRUE(Simulator(task, all).check(o.plan)) << "task " << i;
+        }
+        (o.status == SolveStatus::Sat ? sat : unsat)++;
+      }
+    }
+  }
+  // The sample exercises both answers and handover plans.
+  EXPECT_GT(sat, 50);
+  EXPECT_GT(unsat, 50);
+  EXPECT_GT(with_handover_plans, 5);
+}
+
+}  // namespace
+}  // namespace weave::encoder
