@@ -111,6 +111,13 @@ void validateTask(const DiscreteTask& task) {
     validatePlaced(task, pc.a, "placement conflict");
     validatePlaced(task, pc.b, "placement conflict");
   }
+  for (const SupportRequirement& sr : task.supports) {
+    validatePlaced(task, sr.top, "support requirement");
+    for (const Placed& p : sr.supports) {
+      validatePlaced(task, p, "support requirement");
+      require(p.object != sr.top.object, "support requirement: an object supporting itself");
+    }
+  }
   for (const ConfigConflict& cc : task.config_conflicts) {
     validateConfig(task, cc.config, "config conflict");
     validatePlaced(task, cc.placed, "config conflict");
@@ -424,6 +431,11 @@ void Encoder::Impl::encodeState() {
     s.addClause({~cur.loc[pc.a.object][pc.a.placement], ~cur.loc[pc.b.object][pc.b.placement]});
   for (const ConfigConflict& cc : config_conflicts) encodeStateConflict(cc, t);
   for (const RobotConflict& rc : task.robot_conflicts) s.addClause({~cur.conf[rc.config_a], ~cur.conf[rc.config_b]});
+  for (const SupportRequirement& sr : task.supports) {
+    std::vector<Lit> c{~cur.loc[sr.top.object][sr.top.placement]};
+    for (const Placed& p : sr.supports) c.push_back(cur.loc[p.object][p.placement]);
+    s.addClause(c);
+  }
 }
 
 void Encoder::Impl::encodeStep() {

@@ -161,6 +161,12 @@ class Simulator {
     for (const RobotConflict& rc : t_.robot_conflicts)
       if (n.conf[robot(rc.config_a)] == rc.config_a && n.conf[robot(rc.config_b)] == rc.config_b)
         return fail(why, "robot conflict");
+    for (const SupportRequirement& sr : t_.supports) {
+      if (n.loc[sr.top.object] != sr.top.placement) continue;
+      bool supported = false;
+      for (const Placed& p : sr.supports) supported = supported || n.loc[p.object] == p.placement;
+      if (!supported) return fail(why, "no support");
+    }
     return n;
   }
 
@@ -440,6 +446,88 @@ TEST(MultiRobot, RobotStepsAside) {
   EXPECT_TRUE(sim.check(out.plan));
 }
 
+// Towers: placement (rod r, level l) = r * n + l for every disc; a disc above level 0 needs a
+// larger disc right below it; two discs never share a spot. One robot, one config per access.
+DiscreteTask hanoi(int n, int rods = 3) {
+  Builder b(1);
+  const int places = rods * n;
+  for (int d = 0; d < n; ++d) {  // disc 0 is the largest
+    b.object(places, d, {(rods - 1) * n + d});
+    for (int p = 0; p < places; ++p) b.access(0, d, p);
+  }
+  for (int d = 0; d < n; ++d)
+    for (int e = d + 1; e < n; ++e)
+      for (int p = 0; p < places; ++p) b.t.placement_conflicts.push_back({{d, p}, {e, p}});
+  for (int d = 0; d < n; ++d)
+    for (int r = 0; r < rods; ++r)
+      for (int l = 1; l < n; ++l) {
+        SupportRequirement sr{{d, r * n + l}, {}};
+        for (int e = 0; e < d; ++e) sr.supports.push_back({e, r * n + l - 1});
+        b.t.supports.push_back(sr);
+      }
+  return b.t;
+}
+
+TEST(Stacking, TowersOfHanoiTakeTwoToTheNMinusOneMoves) {
+  for (int n : {2, 3, 4}) {
+    const DiscreteTask task = hanoi(n);
+    if (n <= 3) {
+      EXPECT_EQ(Simulator(task).shortest(8), (1 << n) - 1);
+    }
+    Session r(task, {});
+    EXPECT_EQ(r.solve((1 << n) - 2).status, SolveStatus::Unsat) << n;
+    const SolveOutcome o = r.solve((1 << n) - 1);
+    ASSERT_EQ(o.status, SolveStatus::Sat) << n;
+    EXPECT_EQ(o.plan.steps.size(), static_cast<std::size_t>((1 << n) - 1));
+    EXPECT_TRUE(Simulator(task).check(o.plan));
+  }
+}
+
+// The Sussman anomaly: C on A, B on the table; goal A on B on C. Spots 0-2 on the table at
+// levels 0-2 (placement = spot * 3 + level); any block may support any other. Three moves.
+TEST(Stacking, SussmanAnomaly) {
+  Builder b(1);
+  const int A = 0, B = 1, C = 2;
+  auto at = [](int spot, int level) { return spot * 3 + level; };
+  const int initial[3] = {at(0, 0), at(1, 0), at(0, 1)};
+  for (int o = 0; o < 3; ++o) {
+    b.object(9, initial[o], {});
+    for (int p = 0; p < 9; ++p) b.access(0, o, p);
+  }
+  // Goal: C somewhere at level 0, B on it at level 1, A on B: spot-independent, so as goals the
+  // tower's levels, and support requirements that make them a tower.
+  for (int spot = 0; spot < 3; ++spot) {
+    b.t.objects[C].goal_placements.push_back(at(spot, 0));
+    b.t.objects[B].goal_placements.push_back(at(spot, 1));
+    b.t.objects[A].goal_placements.push_back(at(spot, 2));
+  }
+  for (int x = 0; x < 3; ++x)
+    for (int y = x + 1; y < 3; ++y)
+      for (int p = 0; p < 9; ++p) b.t.placement_conflicts.push_back({{x, p}, {y, p}});
+  for (int o = 0; o < 3; ++o)
+    for (int spot = 0; spot < 3; ++spot)
+      for (int l = 1; l < 3; ++l) {
+        SupportRequirement sr{{o, at(spot, l)}, {}};
+        for (int e = 0; e < 3; ++e)
+          if (e != o) sr.supports.push_back({e, at(spot, l - 1)});
+        b.t.supports.push_back(sr);
+      }
+  // Levels pin the tower: A at level 2 needs two blocks below it at its spot, and with three
+  // blocks those are B (at level 1) and C (at level 0).
+  const Simulator sim(b.t);
+  Session r(b.t, {});
+  SolveOutcome o;
+  int k = r.enc->lowerBound();
+  for (; k <= 6; ++k)
+    if ((o = r.solve(k)).status == SolveStatus::Sat) break;
+  ASSERT_EQ(k, 3);  // C to the table, B on C, A on B
+  EXPECT_TRUE(sim.check(o.plan));
+  EXPECT_EQ(sim.shortest(6), 3);
+  EXPECT_EQ(o.plan.steps[0].object, C);
+  EXPECT_EQ(o.plan.steps[1].object, B);
+  EXPECT_EQ(o.plan.steps[2].object, A);
+}
+
 TEST(MultiRobot, InvalidTasksThrow) {
   Builder b;
   b.object(2, 0, {1});
@@ -494,6 +582,7 @@ DiscreteTask randomTask(std::mt19937& rng) {
     if (b.t.config_robot[c1] != b.t.config_robot[c2] && coin(0.5)) b.t.robot_conflicts.push_back({c1, c2});
   }
   if (coin(0.3)) b.t.config_conflicts.push_back({pick(b.t.num_configs), {0, 0}});
+  if (n_obj == 2 && coin(0.4)) b.t.supports.push_back({{1, 1}, {{0, 0}, {0, 1}}});
   const int n_fl = pick(3);
   for (int f = 0; f < n_fl; ++f) b.fluent(coin(0.3), coin(0.5) ? 1 : -1);
   for (int a = 0; a < 2 * n_fl; ++a) {

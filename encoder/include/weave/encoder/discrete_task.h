@@ -16,6 +16,7 @@ using placement_graph::FluentValue;
 using placement_graph::Handover;
 using placement_graph::RobotConflict;
 using placement_graph::RobotDomain;
+using placement_graph::SupportRequirement;
 using placement_graph::SymbolicAction;
 using placement_graph::ObjectDomain;
 using placement_graph::Placed;

@@ -91,6 +91,14 @@ struct Handover {
   double cost = 0.0;
 };
 
+// Stacking: while `top` holds, one of `supports` holds too (the object below; for a tower, any
+// object at the level below; empty: top never holds after the start). An object with something
+// standing on it therefore cannot be picked, and nothing is put where it has no support.
+struct SupportRequirement {
+  Placed top;
+  std::vector<Placed> supports;
+};
+
 // Two robots may not stand at config_a and config_b at the same time.
 struct RobotConflict {
   int config_a = -1, config_b = -1;
@@ -137,6 +145,7 @@ struct DiscreteTask {
   std::vector<Push> pushes;
   std::vector<PlacementConflict> placement_conflicts;
   std::vector<ConfigConflict> config_conflicts;
+  std::vector<SupportRequirement> supports;
   // Single-robot shorthand: the final configuration is one of these; empty = none.
   std::vector<int> goal_configs;
   // Estimated motion cost between configurations (row-major num_configs^2), for plan costs.
