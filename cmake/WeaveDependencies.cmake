@@ -17,6 +17,10 @@ if(NOT TARGET weave::ompl)
     INTERFACE_LINK_LIBRARIES "${OMPL_LIBRARIES}")
 endif()
 
+# NLopt: the C++ build's config (the default config is the C build, where some algorithms throw).
+find_package(NLopt 2.7 REQUIRED CONFIG
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
+
 if(WEAVE_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -1,4 +1,5 @@
-# Continuous world: poses, shapes, meshes (assimp), robots (urdfdom), collision (FCL).
+# Continuous world: poses, shapes, meshes (assimp), robots (urdfdom), collision (FCL), motion
+# planning (OMPL), inverse kinematics (NLopt), grasps.
 weave_add_library(weave_geometry
   SOURCES
     src/pose.cpp
@@ -7,8 +8,11 @@ weave_add_library(weave_geometry
     src/robot_model.cpp
     src/collision_scene.cpp
     src/planar_motion.cpp
+    src/inverse_kinematics.cpp
+    src/grasps.cpp
+    src/joint_motion.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl)
+  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl NLopt::nlopt_cxx)
 
 # The problem description (world, objects, robots, goals), its loader and validation.
 weave_add_library(weave_problem

@@ -94,3 +94,6 @@ add_test(NAME cli.solve.bad_input
                  ${malformed_dir}/object_in_obstacle.yaml 2)
 add_test(NAME cli.validate.tampered COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_tampered_plan.sh $<TARGET_FILE:weave>
          ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n2.yaml)
+
+# Tests of each area in a file of its own.
+include(cmake/manipulation.cmake)

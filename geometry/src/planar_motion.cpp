@@ -30,6 +30,8 @@
 // cut by the deadline differs, and it returns Timeout.
 #include "weave/geometry/planar_motion.h"
 
+#include "ompl_support.h"
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -62,7 +64,6 @@ namespace og = ompl::geometric;
 
 // Added to the margin: FCL's GJK distances are accurate to about 1e-6 m.
 constexpr double kSlack = 1e-5;
-constexpr std::uint32_t kGnatSeed = 0x9e3779b9u;
 
 template <class... Ts>
 struct Overloaded : Ts... {
@@ -70,17 +71,6 @@ struct Overloaded : Ts... {
 };
 template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
-
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-std::uint32_t seedFor(std::uint32_t seed, std::uint64_t query, std::uint64_t call) {
-  return static_cast<std::uint32_t>(splitmix(splitmix(splitmix(seed) ^ query) ^ call));
-}
 
 PlanarConfig configOf(const ob::State* state) {
   const auto* s = state->as<ob::SE2StateSpace::StateType>();
@@ -174,27 +164,6 @@ class SeededSampler : public ob::StateSampler {
   Vector2d lo_, hi_;
 };
 
-// GNAT with a fixed pivot seed: its answers are exact nearest neighbours, but which of two
-// equidistant states it returns could depend on the (otherwise globally seeded) pivot choice.
-template <class T>
-class SeededGnat : public ompl::NearestNeighborsGNATNoThreadSafety<T> {
- public:
-  SeededGnat() { RngOf::of(this->pivotSelector_).setLocalSeed(kGnatSeed); }
-
- private:
-  // GreedyKCenters::rng_ is protected; a pointer to member formed in a derived class reaches it.
-  struct RngOf : ompl::GreedyKCenters<T> {
-    static ompl::RNG& of(ompl::GreedyKCenters<T>& centers) { return centers.*(&RngOf::rng_); }
-  };
-};
-
-class SeededRRTConnect : public og::RRTConnect {
- public:
-  SeededRRTConnect(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTConnect(si) {
-    rng_.setLocalSeed(seed);
-  }
-};
-
 struct Piece {
   BodyId body = -1;
   int owner = -1;  // placement id; -1 for the static world
@@ -221,30 +190,6 @@ enum class Outcome { Found, Failed, Timeout };
 struct Attempt {
   Outcome outcome = Outcome::Failed;
   std::vector<PlanarConfig> path;
-};
-
-class Engine;
-
-class Checker : public ob::StateValidityChecker {
- public:
-  Checker(const ob::SpaceInformationPtr& si, Engine* engine)
-      : ob::StateValidityChecker(si), engine_(engine) {}
-  bool isValid(const ob::State* state) const override;
-
- private:
-  Engine* engine_;
-};
-
-class Validator : public ob::MotionValidator {
- public:
-  Validator(const ob::SpaceInformationPtr& si, Engine* engine)
-      : ob::MotionValidator(si), engine_(engine) {}
-  bool checkMotion(const ob::State* s1, const ob::State* s2) const override;
-  bool checkMotion(const ob::State* s1, const ob::State* s2,
-                   std::pair<ob::State*, double>& last_valid) const override;
-
- private:
-  Engine* engine_;
 };
 
 class Engine {
@@ -291,11 +236,11 @@ class Engine {
     });
     space_ = space;
     si_ = std::make_shared<ob::SpaceInformation>(space_);
-    si_->setStateValidityChecker(std::make_shared<Checker>(si_, this));
+    si_->setStateValidityChecker(std::make_shared<ompl_support::EngineChecker<Engine>>(si_, this));
     // Our own validator: the states of interpolate() at step_m / step_rad, the same ones
     // isMotionValid() and bodiesAlong() look at (OMPL's DiscreteMotionValidator uses a single
     // longest-valid-segment length in the weighted SE(2) metric instead).
-    si_->setMotionValidator(std::make_shared<Validator>(si_, this));
+    si_->setMotionValidator(std::make_shared<ompl_support::EngineMotionValidator<Engine>>(si_, this));
     si_->setup();
   }
   // OMPL's callbacks hold `this`.
@@ -426,6 +371,11 @@ class Engine {
     return c;
   }
 
+  // For ompl_support's adapters.
+  PlanarConfig omplConfig(const ob::State* state) const { return configOf(state); }
+  void omplWrite(ob::State* state, const PlanarConfig& q) const { setState(state, q); }
+  PlanarConfig omplBetween(const PlanarConfig& a, const PlanarConfig& b, double t) const { return interpolate(a, b, t); }
+
   bool stateValid(const PlanarConfig& q) {
     return clearance(q, active_, nullptr) >= active_.margin;
   }
@@ -505,28 +455,19 @@ class Engine {
     ++result.planner_calls;
     const Setup s = setupFor(present, carried);
     use(s);
-    sampler_seed_ = seedFor(options_.seed, query_counter_, call_counter_++);
+    sampler_seed_ = ompl_support::seedFor(options_.seed, query_counter_, call_counter_++);
 
     auto pdef = std::make_shared<ob::ProblemDefinition>(si_);
     ob::ScopedState<> from(space_), to(space_);
     setState(from.get(), start);
     setState(to.get(), goal);
     pdef->setStartAndGoalStates(from, to);
-    auto planner = std::make_shared<SeededRRTConnect>(si_, sampler_seed_);
-    planner->setNearestNeighbors<SeededGnat>();
+    auto planner = std::make_shared<ompl_support::SeededRRTConnect>(si_, sampler_seed_);
+    planner->setNearestNeighbors<ompl_support::SeededGnat>();
     planner->setProblemDefinition(pdef);
 
-    long evaluations = 0;
     bool timed_out = false;
-    const long budget = options_.max_iterations;
-    ob::PlannerTerminationCondition ptc([&]() {
-      if (Clock::now() >= deadline) {
-        timed_out = true;
-        return true;
-      }
-      return ++evaluations > budget;
-    });
-    planner->solve(ptc);
+    planner->solve(ompl_support::iterationBudget(options_.max_iterations, deadline, &timed_out));
 
     Attempt attempt;
     if (pdef->hasExactSolution()) {
@@ -702,29 +643,6 @@ class Engine {
   std::uint64_t query_counter_ = 0;
   std::uint64_t call_counter_ = 0;
 };
-
-bool Checker::isValid(const ob::State* state) const {
-  return engine_->stateValid(configOf(state));
-}
-
-bool Validator::checkMotion(const ob::State* s1, const ob::State* s2) const {
-  const bool ok = engine_->motionValid(configOf(s1), configOf(s2));
-  ++(ok ? valid_ : invalid_);
-  return ok;
-}
-
-bool Validator::checkMotion(const ob::State* s1, const ob::State* s2,
-                            std::pair<ob::State*, double>& last_valid) const {
-  const PlanarConfig a = configOf(s1), b = configOf(s2);
-  double t = 1.0;
-  const bool ok = engine_->motionValid(a, b, &t);
-  if (!ok) {
-    if (last_valid.first) setState(last_valid.first, interpolate(a, b, t));
-    last_valid.second = t;
-  }
-  ++(ok ? valid_ : invalid_);
-  return ok;
-}
 
 }  // namespace
 
