@@ -6,5 +6,9 @@ weave_add_library(weave_encoder
   SOURCES
     src/encoder.cpp
     src/z3_backend.cpp
+    src/pddl_parser.cpp
+    src/pddl_ground.cpp
+    src/pddl_encoding.cpp
+    src/pddl_validate.cpp
   PUBLIC_DEPS weave_placement_graph
   PRIVATE_DEPS PkgConfig::Z3)

@@ -10,7 +10,7 @@ weave_add_library(weave_solver
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # CLI11 is slow to compile: it stays in weave_main.cpp alone.
-add_executable(weave cli/weave_main.cpp cli/check_command.cpp cli/solve_command.cpp)
+add_executable(weave cli/weave_main.cpp cli/check_command.cpp cli/solve_command.cpp cli/pddl_command.cpp)
 target_include_directories(weave PRIVATE cli)
 target_link_libraries(weave PRIVATE weave_solver weave_problem CLI11::CLI11 nlohmann_json::nlohmann_json
                       console_bridge::console_bridge)

@@ -97,3 +97,4 @@ add_test(NAME cli.validate.tampered COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expe
 
 # Tests of each area in a file of its own.
 include(cmake/manipulation.cmake)
+include(cmake/pddl.cmake)

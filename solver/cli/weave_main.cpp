@@ -6,6 +6,7 @@
 
 #include "check_command.h"
 #include "exit_codes.h"
+#include "pddl_command.h"
 #include "solve_command.h"
 
 int main(int argc, char** argv) {
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   SolveCommandOptions solve;
   CLI::App* solve_cmd = app.add_subcommand("solve", "Find a plan, validate it, print it and write plan.json");
   solve_cmd->add_option("problem", solve.problem_file, "Problem file (YAML or JSON)")->required();
-  solve_cmd->add_option("-o,--output", solve.plan_out, "Write the plan as JSON to this file");
+  solve_cmd->add_option("-o,--output,--out", solve.plan_out, "Write the plan to this file (JSON; with --pddl, IPC)");
   solve_cmd->add_option("--svg", solve.svg_out, "Write a top-down picture of the scene and the plan");
   solve_cmd->add_option("--seed", solve.seed, "Seed of every random choice")->capture_default_str();
   solve_cmd->add_option("--time-limit", solve.time_limit_s, "Seconds before giving up")
@@ -38,11 +39,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   solve_cmd->add_flag("--json", solve.json, "Print the outcome, plan and statistics as JSON");
+  PddlCommandOptions pddl;  // docs/pddl.md
+  CLI::Option* pddl_opt = solve_cmd->add_option("--pddl", pddl.domain_file,
+                                                "Plan a classical PDDL problem: this is the domain, the problem file the PDDL problem");
+  solve_cmd->add_option("--dump-smt2", pddl.dump_smt2, "With --pddl: write the formula of the last horizon as SMT-LIB2")
+      ->needs(pddl_opt);
+  solve_cmd->add_flag("--parallel", pddl.parallel, "With --pddl: forall-step encoding (fewest parallel steps)")
+      ->needs(pddl_opt);
 
   ValidateCommandOptions validate;
   CLI::App* validate_cmd = app.add_subcommand("validate", "Replay a plan on a problem and check every action");
   validate_cmd->add_option("problem", validate.problem_file, "Problem file")->required();
   validate_cmd->add_option("plan", validate.plan_file, "plan.json")->required();
+  validate_cmd->add_option("--pddl", pddl.domain_file, "Validate an IPC plan of a PDDL problem: this is the domain");
 
   try {
     app.parse(argc, argv);
@@ -58,10 +67,12 @@ int main(int argc, char** argv) {
     }
     if (*solve_cmd) {
       solve.verbosity = verbosity;
+      if (!pddl.domain_file.empty()) return runPddlSolve(solve, pddl, std::cout, std::cerr);
       return runSolve(solve, std::cout, std::cerr);
     }
     if (*validate_cmd) {
       validate.verbosity = verbosity;
+      if (!pddl.domain_file.empty()) return runPddlValidate(validate, pddl, std::cout, std::cerr);
       return runValidate(validate, std::cout, std::cerr);
     }
   } catch (const std::exception& e) {

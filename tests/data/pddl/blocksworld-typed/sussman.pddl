@@ -1,0 +1,5 @@
+(define (problem sussman-typed)
+  (:domain blocksworld-typed)
+  (:objects a b c - block)
+  (:init (clear c) (clear b) (on-table a) (on-table b) (on c a) (arm-empty))
+  (:goal (and (on a b) (on b c))))

@@ -1,0 +1,5 @@
+(define (domain d)
+  (:requirements :strips)
+  (:predicates (p ?x))
+  (:action a :parameters (?x) :precondition (p ?x) :effect (not (p ?x)))
+  (:action a :parameters (?x) :precondition (not (p ?x)) :effect (p ?x)))

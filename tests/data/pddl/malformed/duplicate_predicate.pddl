@@ -1,0 +1,5 @@
+(define (domain d)
+  (:requirements :strips)
+  (:predicates (p ?x)
+               (q ?x)
+               (p ?y)))

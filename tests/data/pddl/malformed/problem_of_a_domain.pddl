@@ -1,0 +1,2 @@
+(define (domain blocksworld-typed)
+  (:predicates (p)))

@@ -1,0 +1,5 @@
+(define (problem p)
+  (:domain blocksworld-typed)
+  (:objects a b - block)
+  (:init (clear a) (clear b) (on-table a b) (on-table b) (arm-empty))
+  (:goal (on a b)))

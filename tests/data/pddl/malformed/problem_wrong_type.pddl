@@ -1,0 +1,5 @@
+(define (problem p)
+  (:domain gripper)
+  (:objects rooma roomb - room ball1 - ball left - gripper)
+  (:init (at-robby rooma) (free left) (at rooma ball1))
+  (:goal (at ball1 roomb)))

@@ -1,0 +1,7 @@
+(define (domain d)
+  (:requirements :strips)
+  (:predicates (p ?x))
+  (:action a
+    :parameters (?x)
+    :precondition (p ?x)
+    :effect (not (p ?x)))

@@ -1,0 +1,3 @@
+(define (domain d)
+  (:requirements :strips)
+  (:predicate (p ?x)))

@@ -1,0 +1,7 @@
+(define (domain d)
+  (:requirements :strips)
+  (:predicates (on ?x ?y))
+  (:action a
+    :parameters (?x ?y)
+    :precondition (on ?x ?y)
+    :effect (not (on ?x))))
