@@ -1,3 +1,7 @@
 # Benchmarks: speed is measured here, never asserted in tests. Results: bench/RESULTS.md.
 add_executable(tidyup_bench tidyup_bench.cpp)
 target_link_libraries(tidyup_bench PRIVATE weave_solver)
+# Smoothing (Ipopt) and timing of plan motions.
+add_executable(smoothing_bench smoothing_bench.cpp)
+target_link_libraries(smoothing_bench PRIVATE weave_solver)
+target_compile_definitions(smoothing_bench PRIVATE WEAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,6 +20,8 @@ endif()
 # NLopt: the C++ build's config (the default config is the C build, where some algorithms throw).
 find_package(NLopt 2.7 REQUIRED CONFIG
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
+# Ipopt 3.11 has only pkg-config (which also adds -DHAVE_CSTDDEF).
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 if(WEAVE_BUILD_TESTS)
   find_package(GTest REQUIRED)

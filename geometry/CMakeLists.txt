@@ -1,5 +1,5 @@
 # Continuous world: poses, shapes, meshes (assimp), robots (urdfdom), collision (FCL), motion
-# planning (OMPL), inverse kinematics (NLopt), grasps.
+# planning (OMPL), inverse kinematics (NLopt), grasps, trajectory smoothing (Ipopt) and timing.
 weave_add_library(weave_geometry
   SOURCES
     src/pose.cpp
@@ -11,8 +11,10 @@ weave_add_library(weave_geometry
     src/inverse_kinematics.cpp
     src/grasps.cpp
     src/joint_motion.cpp
+    src/trajectory_smoother.cpp
+    src/time_parameterization.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl NLopt::nlopt_cxx)
+  PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl NLopt::nlopt_cxx PkgConfig::IPOPT)
 
 # The problem description (world, objects, robots, goals), its loader and validation.
 weave_add_library(weave_problem

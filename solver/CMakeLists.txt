@@ -6,6 +6,7 @@ weave_add_library(weave_solver
     src/plan_io.cpp
     src/validate.cpp
     src/svg.cpp
+    src/smooth_plan.cpp
   PUBLIC_DEPS weave_encoder weave_placement_graph weave_problem
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

@@ -80,6 +80,23 @@ const T* findByName(const std::vector<T>& items, const std::string& name) {
 }  // namespace
 
 const Object* Problem::findObject(const std::string& n) const { return findByName(objects, n); }
+Eigen::VectorXd Robot::velocityLimits() const {
+  if (max_velocity.size() > 0) return max_velocity;
+  Eigen::VectorXd v = model->velocityLimits();
+  const bool planar = model->baseType() == geometry::BaseType::Planar;
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    if (planar && j < 2) v[j] = kDefaultBaseVelocity_m_s;
+    else if (planar && j == 2) v[j] = kDefaultBaseVelocity_rad_s;
+    else if (!(v[j] > 0) || !std::isfinite(v[j])) v[j] = kDefaultBaseVelocity_rad_s;
+  }
+  return v;
+}
+
+Eigen::VectorXd Robot::accelerationLimits() const {
+  if (max_acceleration.size() > 0) return max_acceleration;
+  return kDefaultAccelerationPerVelocity_1_s * velocityLimits();
+}
+
 const Robot* Problem::findRobot(const std::string& n) const { return findByName(robots, n); }
 const Region* Problem::findRegion(const std::string& n) const { return findByName(regions, n); }
 const Container* Problem::findContainer(const std::string& n) const { return findByName(containers, n); }

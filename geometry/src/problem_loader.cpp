@@ -434,7 +434,7 @@ class Loader {
   void readRobot(const YAML::Node& n, Problem& p) {
     const Reader& r = reader_;
     r.checkKeys(n, "robot", {"name", "footprint", "height", "urdf", "base", "base_pose", "start", "hands", "reach", "carry_height",
-                 "allowed_collisions"},
+                 "max_velocity", "max_acceleration", "allowed_collisions"},
                 {"name", "start"});
     Robot rb;
     rb.name = newName(n["name"], "robot");
@@ -484,6 +484,9 @@ class Loader {
     }
     if (n["reach"]) rb.reach_m = r.positive(n["reach"], what + " reach");
     if (n["carry_height"]) rb.carry_height_m = r.positive(n["carry_height"], what + " carry_height");
+    if (n["max_velocity"]) rb.max_velocity = readLimits(n["max_velocity"], *rb.model, what + " max_velocity");
+    if (n["max_acceleration"])
+      rb.max_acceleration = readLimits(n["max_acceleration"], *rb.model, what + " max_acceleration");
     forEach(n["allowed_collisions"], what + " allowed_collisions", [&](const YAML::Node& pair) {
       if (!pair.IsSequence() || pair.size() != 2) r.fail(pair, what + " allowed collision must be [link_a, link_b]");
       std::string body[2];
@@ -498,6 +501,20 @@ class Loader {
       rb.allowed_collisions.emplace_back(body[0], body[1]);
     });
     p.robots.push_back(std::move(rb));
+  }
+
+  // One positive number for every dof, or a list of one per dof.
+  Eigen::VectorXd readLimits(const YAML::Node& node, const geometry::RobotModel& m, const std::string& what) const {
+    const Reader& r = reader_;
+    const int n = m.numDofs();
+    if (node.IsScalar()) return Eigen::VectorXd::Constant(n, r.positive(node, what));
+    if (!node.IsSequence()) r.fail(node, what + " must be a number or a list of " + std::to_string(n) + " numbers (one per degree of freedom)");
+    if (static_cast<int>(node.size()) != n)
+      r.fail(node, what + " must have " + std::to_string(n) + " numbers (one per degree of freedom), got " +
+                       std::to_string(node.size()));
+    Eigen::VectorXd v(n);
+    for (int i = 0; i < n; ++i) v[i] = r.positive(node[i], what + " entry " + std::to_string(i + 1));
+    return v;
   }
 
   void readStart(const YAML::Node& s, Robot& rb, const std::string& what) {

@@ -1,6 +1,9 @@
 #include "solve_command.h"
 
+#include <algorithm>
+#include <cmath>
 #include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -12,6 +15,34 @@
 namespace weave::cli {
 namespace {
 
+// One line for all motions: how many were smoothed, lengths before and after, the smallest
+// certified clearance, the largest jerk, Ipopt's work.
+std::string smoothingText(const PlanStatistics& s) {
+  if (s.motions.empty()) return "";
+  int smoothed = 0, shortcut = 0, original = 0, skipped = 0;
+  double before = 0, after = 0, duration = 0, jerk = 0;
+  double clearance = std::numeric_limits<double>::infinity();
+  for (const MotionSmoothing& m : s.motions) {
+    smoothed += m.status == "smoothed";
+    shortcut += m.status == "shortcut";
+    original += m.status == "original";
+    skipped += m.status == "skipped";
+    before += m.length_before_m;
+    after += m.length_after_m;
+    duration += m.duration_s;
+    jerk = std::max(jerk, m.max_jerk);
+    if (m.status == "smoothed" || m.status == "shortcut") clearance = std::min(clearance, m.min_clearance_m);
+  }
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3);
+  o << "  smoothing: " << s.motions.size() << " motions (" << smoothed << " smoothed, " << shortcut << " shortcut, "
+    << original << " kept, " << skipped << " skipped), length " << before << " m -> " << after << " m";
+  if (std::isfinite(clearance)) o << ", min clearance " << clearance << " m";
+  o << ", max jerk " << std::setprecision(1) << jerk << std::setprecision(3) << ", Ipopt " << s.ipopt_iterations
+    << " iterations " << s.ipopt_time_s << " s, " << s.smoothing_time_s << " s; timed motions " << duration << " s\n";
+  return o.str();
+}
+
 std::string statisticsText(const PlanStatistics& s) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(3);
@@ -22,6 +53,7 @@ std::string statisticsText(const PlanStatistics& s) {
     << s.motion_cache_hits << " cache hits), " << s.motion_time_s << " s\n"
     << "  placement graph: " << s.placements << " placements, " << s.configs << " base configurations, "
     << s.accesses << " accesses, " << s.graph_time_s << " s\n"
+    << smoothingText(s)
     << "  total: " << s.total_time_s << " s\n";
   return o.str();
 }
@@ -40,6 +72,7 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
   so.seed = options.seed;
   so.time_limit_s = options.time_limit_s;
   so.max_horizon = options.max_horizon;
+  so.smooth = !options.no_smooth;
   if (options.verbosity >= 2) so.log = [&err](const std::string& line) { err << "weave: " << line << "\n"; };
   SolveResult result;
   try {

@@ -15,6 +15,7 @@ struct SolveCommandOptions {
   double time_limit_s = 60.0;
   int max_horizon = 40;
   bool json = false;  // print the result (plan and statistics) as JSON
+  bool no_smooth = false;  // --no-smooth: keep the planner's paths (still timed)
   int verbosity = 1;
 };
 

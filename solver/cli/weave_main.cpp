@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   solve_cmd->add_flag("--json", solve.json, "Print the outcome, plan and statistics as JSON");
+  solve_cmd->add_flag("--no-smooth", solve.no_smooth, "Keep the planner's paths: no smoothing (motions are still timed)");
   PddlCommandOptions pddl;  // docs/pddl.md
   CLI::Option* pddl_opt = solve_cmd->add_option("--pddl", pddl.domain_file,
                                                 "Plan a classical PDDL problem: this is the domain, the problem file the PDDL problem");

@@ -77,9 +77,39 @@ ojson actionToJson(const PlanAction& a, std::size_t index) {
     for (std::size_t k = 0; k < a.path.size(); ++k)
       path.push_back(xytToJson(a.path[k], what + " path[" + std::to_string(k) + "]"));
     j["path"] = std::move(path);
+    if (!a.trajectory.q.empty()) {
+      ojson samples = ojson::array();
+      for (std::size_t k = 0; k < a.trajectory.q.size(); ++k) {
+        const std::string w = what + " trajectory[" + std::to_string(k) + "]";
+        ojson sample = ojson::array({finite(a.trajectory.t_s.at(k), w)});
+        for (Eigen::Index d = 0; d < a.trajectory.q[k].size(); ++d) sample.push_back(finite(a.trajectory.q[k][d], w));
+        samples.push_back(std::move(sample));
+      }
+      j["trajectory"] = std::move(samples);
+    }
   }
   j["cost"] = finite(a.cost, what + " cost");
   return j;
+}
+
+ojson smoothingToJson(const PlanStatistics& s) {
+  ojson motions = ojson::array();
+  for (const MotionSmoothing& m : s.motions)
+    motions.push_back(ojson{{"action", m.action},
+                            {"status", m.status},
+                            {"message", m.message},
+                            {"length_before_m", finite(m.length_before_m, "smoothing length_before_m")},
+                            {"length_after_m", finite(m.length_after_m, "smoothing length_after_m")},
+                            {"min_clearance_m", finite(m.min_clearance_m, "smoothing min_clearance_m")},
+                            {"max_jerk", finite(m.max_jerk, "smoothing max_jerk")},
+                            {"duration_s", finite(m.duration_s, "smoothing duration_s")},
+                            {"ipopt_iterations", m.ipopt_iterations},
+                            {"ipopt_time_s", finite(m.ipopt_time_s, "smoothing ipopt_time_s")},
+                            {"time_s", finite(m.time_s, "smoothing time_s")}});
+  return ojson{{"time_s", finite(s.smoothing_time_s, "statistics smoothing time_s")},
+               {"ipopt_iterations", s.ipopt_iterations},
+               {"ipopt_time_s", finite(s.ipopt_time_s, "statistics smoothing ipopt_time_s")},
+               {"motions", std::move(motions)}};
 }
 
 ojson statisticsToJson(const PlanStatistics& s) {
@@ -97,7 +127,8 @@ ojson statisticsToJson(const PlanStatistics& s) {
               {"placements", s.placements},
               {"configs", s.configs},
               {"accesses", s.accesses},
-              {"learned_per_candidate", s.learned_per_candidate}};
+              {"learned_per_candidate", s.learned_per_candidate},
+              {"smoothing", smoothingToJson(s)}};
 }
 
 bool isFlat(const ojson& j) {
@@ -294,6 +325,17 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
     if (!p.is_array()) r.fail(where, "field 'path' must be an array of [x, y, theta], got " + Reader::describe(p));
     for (std::size_t k = 0; k < p.size(); ++k)
       a.path.push_back(r.xyt(p[k], "path[" + std::to_string(k) + "]", where));
+    known.insert("trajectory");
+    if (j.contains("trajectory")) {  // optional: plans written before trajectories have none
+      const json& t = j.at("trajectory");
+      if (!t.is_array() || t.empty())
+        r.fail(where, "field 'trajectory' must be a non-empty array of [t, x, y, theta], got " + Reader::describe(t));
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        const std::vector<double> v = r.numbers(t[k], 4, "trajectory[" + std::to_string(k) + "] [t, x, y, theta]", where);
+        a.trajectory.t_s.push_back(v[0]);
+        a.trajectory.q.push_back(Eigen::Vector3d(v[1], v[2], v[3]));
+      }
+    }
   }
   r.checkKeys(j, where, known);
   return a;
@@ -334,10 +376,44 @@ PlanStatistics readStatistics(const Reader& r, const json& j) {
       s.learned_per_candidate.push_back(e.get<int>());
     }
   }
+  if (j.contains("smoothing")) {
+    const json& sm = j.at("smoothing");
+    const std::string sw = "statistics: smoothing";
+    if (!sm.is_object()) r.fail(sw, "must be an object, got " + Reader::describe(sm));
+    if (sm.contains("time_s")) s.smoothing_time_s = r.number(sm, "time_s", sw);
+    if (sm.contains("ipopt_iterations")) s.ipopt_iterations = static_cast<int>(r.integer(sm, "ipopt_iterations", sw, 0, kMaxInt));
+    if (sm.contains("ipopt_time_s")) s.ipopt_time_s = r.number(sm, "ipopt_time_s", sw);
+    if (sm.contains("motions")) {
+      const json& ms = sm.at("motions");
+      if (!ms.is_array()) r.fail(sw, "field 'motions' must be an array, got " + Reader::describe(ms));
+      for (std::size_t i = 0; i < ms.size(); ++i) {
+        const json& e = ms[i];
+        const std::string mw = sw + ": motion " + std::to_string(i);
+        if (!e.is_object()) r.fail(mw, "must be an object, got " + Reader::describe(e));
+        MotionSmoothing m;
+        m.action = static_cast<int>(r.integer(e, "action", mw, 0, kMaxInt));
+        m.status = r.string(e, "status", mw);
+        if (e.contains("message")) m.message = r.string(e, "message", mw);
+        m.length_before_m = r.number(e, "length_before_m", mw);
+        m.length_after_m = r.number(e, "length_after_m", mw);
+        m.min_clearance_m = r.number(e, "min_clearance_m", mw);
+        m.max_jerk = r.number(e, "max_jerk", mw);
+        m.duration_s = r.number(e, "duration_s", mw);
+        m.ipopt_iterations = static_cast<int>(r.integer(e, "ipopt_iterations", mw, 0, kMaxInt));
+        m.ipopt_time_s = r.number(e, "ipopt_time_s", mw);
+        m.time_s = r.number(e, "time_s", mw);
+        r.checkKeys(e, mw,
+                    {"action", "status", "message", "length_before_m", "length_after_m", "min_clearance_m", "max_jerk",
+                     "duration_s", "ipopt_iterations", "ipopt_time_s", "time_s"});
+        s.motions.push_back(std::move(m));
+      }
+    }
+    r.checkKeys(sm, sw, {"time_s", "ipopt_iterations", "ipopt_time_s", "motions"});
+  }
   r.checkKeys(j, where,
               {"horizon", "smt_calls", "smt_time_s", "motion_calls", "motion_planner_calls", "motion_cache_hits",
                "motion_time_s", "learned_constraints", "candidates", "graph_time_s", "total_time_s", "placements",
-               "configs", "accesses", "learned_per_candidate"});
+               "configs", "accesses", "learned_per_candidate", "smoothing"});
   return s;
 }
 
@@ -493,10 +569,12 @@ std::string planToText(const Plan& plan) {
       case ActionType::Transit:
         line << a.path.size() << (a.path.size() == 1 ? " waypoint, " : " waypoints, ") << fixed(pathLength(a.path), 2)
              << " m";
+        if (!a.trajectory.q.empty()) line << ", " << fixed(a.trajectory.duration_s(), 2) << " s";
         break;
       case ActionType::Transfer:
         line << a.object << "  " << a.path.size() << (a.path.size() == 1 ? " waypoint, " : " waypoints, ")
              << fixed(pathLength(a.path), 2) << " m";
+        if (!a.trajectory.q.empty()) line << ", " << fixed(a.trajectory.duration_s(), 2) << " s";
         break;
       case ActionType::Pick:
         line << a.object;

@@ -229,9 +229,10 @@ SolveResult solve(const Problem& problem, const SolverOptions& options) {
     case LoopStatus::Found: break;
   }
   plan.actions = actionsOf(graph, loop);
+  // Smoothed (unless options.smooth is off) and timed, then validated.
+  const ValidationResult v = smoothAndTimePlan(problem, plan, options, deadline);
   for (const PlanAction& a : plan.actions) plan.cost += a.cost;
   stats.total_time_s = secondsSince(t0);
-  const ValidationResult v = validatePlan(problem, plan);
   if (!v.ok) throw std::logic_error("the solver's plan failed validation: " + v.message);
   return finish(SolveStatus::PlanFound, "");
 }

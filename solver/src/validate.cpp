@@ -19,6 +19,7 @@ using geometry::wrapAngle;
 constexpr double kSameTolerance = 1e-6;  // m and rad: "the same" pose or base
 constexpr double kReachTolerance_m = 1e-6;
 constexpr double kFloorTolerance_m = 1e-9;
+constexpr double kLimitTolerance = 1e-6;  // relative, on velocity and acceleration limits
 
 std::string fmt(double v, int digits) {
   std::ostringstream s;
@@ -342,10 +343,12 @@ class Validator {
     switch (a.type) {
       case ActionType::Transit:
         if (auto v = needsEmptyHands()) return v;
+        if (auto v = timed(r, a)) return v;
         return move(r, a.path);
 
       case ActionType::Transfer:
         if (auto v = holdsIt()) return v;
+        if (auto v = timed(r, a)) return v;
         return move(r, a.path);
 
       case ActionType::Pick: {
@@ -384,6 +387,55 @@ class Validator {
       }
     }
     return Violation{"unknown action type"};
+  }
+
+  // The trajectory of a motion, if it has one: within robot r's limits, and on the path from its
+  // first waypoint to its last, passing every waypoint in order, so that the collision check of
+  // the path (move) covers what is executed.
+  std::optional<Violation> timed(int r, const PlanAction& a) const {
+    const geometry::Trajectory& t = a.trajectory;
+    if (t.q.empty()) return std::nullopt;
+    const Robot& robot = p_.robots[r];
+    const geometry::TimingLimits limits{robot.velocityLimits(), robot.accelerationLimits()};
+    if (limits.max_velocity.size() != 3)
+      return Violation{"trajectory: robot '" + robot.name + "' has " + std::to_string(limits.max_velocity.size()) +
+                       " dofs; trajectories are validated for planar bases (3 dofs) only"};
+    if (const std::string m = geometry::checkTrajectory(t, limits, kLimitTolerance); !m.empty())
+      return Violation{"trajectory: " + m};
+    if (a.path.empty()) return Violation{"trajectory without a path"};
+    auto on = [&](const Eigen::VectorXd& q, const Eigen::Vector3d& w) { return sameBase(q, w); };
+    if (!on(t.q.front(), a.path.front()))
+      return Violation{"trajectory starts at " + xyt(t.q.front()) + ", not at the path's start " + xyt(a.path.front())};
+    if (!on(t.q.back(), a.path.back()))
+      return Violation{"trajectory ends at " + xyt(t.q.back()) + ", not at the path's end " + xyt(a.path.back())};
+    // Walk the samples along the path's segments.
+    std::size_t w = 0;  // the sample is on segment w -> w + 1 (or at waypoint w)
+    for (std::size_t k = 0; k < t.q.size(); ++k) {
+      const Eigen::Vector3d q = t.q[k];
+      while (w + 1 < a.path.size() && on(q, a.path[w + 1])) ++w;
+      if (on(q, a.path[w])) continue;
+      if (w + 1 < a.path.size() && onSegment(q, a.path[w], a.path[w + 1])) continue;
+      return Violation{"trajectory sample " + std::to_string(k) + " " + xyt(q) + " (t = " + fmt(t.t_s[k], 3) +
+                       " s) is not on the path after waypoint " + std::to_string(w)};
+    }
+    if (w + 1 != a.path.size() && !(a.path.size() == 1 && w == 0))
+      return Violation{"trajectory ends before the path's waypoint " + std::to_string(w + 1)};
+    return std::nullopt;
+  }
+
+  // Is q on the straight motion a -> b (theta along the shorter arc), within kSameTolerance?
+  static bool onSegment(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector2d d = b.head<2>() - a.head<2>();
+    const double dtheta = wrapAngle(b.z() - a.z());
+    // The fraction s that fits best in (x, y, theta) together: a segment that mostly turns has
+    // too little translation to measure s on.
+    const Eigen::Vector3d ab(d.x(), d.y(), dtheta);
+    const Eigen::Vector3d aq(q.x() - a.x(), q.y() - a.y(), wrapAngle(q.z() - a.z()));
+    if (ab.squaredNorm() < 1e-18) return false;
+    const double s = aq.dot(ab) / ab.squaredNorm();
+    if (s < -1e-9 || s > 1 + 1e-9) return false;
+    const Eigen::Vector2d p = a.head<2>() + s * d;
+    return (q.head<2>() - p).norm() <= kSameTolerance && std::abs(wrapAngle(q.z() - (a.z() + s * dtheta))) <= kSameTolerance;
   }
 
   // Object o slid in a straight line (rotation slerped) from `from` to `to`.

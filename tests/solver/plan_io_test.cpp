@@ -204,7 +204,8 @@ TEST_F(PlanIoTest, SyntaxErrorNamesLineAndColumn) {
 
 TEST_F(PlanIoTest, TruncatedFileIsASyntaxError) {
   const std::string full = planToJson(samplePlan());
-  const std::string message = readError(full.substr(0, full.size() / 2));
+  // Cut after a comma near the middle (not inside a string, where the error would be another).
+  const std::string message = readError(full.substr(0, full.rfind(',', full.size() / 2) + 1));
   EXPECT_NE(message.find("JSON syntax error"), std::string::npos) << message;
   EXPECT_NE(message.find("unexpected end of input"), std::string::npos) << message;
 }
@@ -342,6 +343,106 @@ TEST(PlanIo, ActionTypeNames) {
   EXPECT_STREQ(toString(ActionType::Transfer), "transfer");
   EXPECT_STREQ(toString(ActionType::Place), "place");
   EXPECT_STREQ(toString(ActionType::Push), "push");
+}
+
+}  // namespace
+}  // namespace weave
+
+namespace weave {
+namespace {
+
+// Trajectories and smoothing statistics round-trip exactly; a plan without them (as written
+// before they existed) still reads, and a malformed trajectory is named.
+class PlanTrajectoryIoTest : public weave::testing::TempDirTest {};
+
+TEST_F(PlanTrajectoryIoTest, TrajectoriesAndSmoothingStatisticsRoundTrip) {
+  Plan plan;
+  plan.problem = "p";
+  PlanAction a;
+  a.type = ActionType::Transit;
+  a.robot = "nao";
+  a.path = {{0, 0, 0}, {1, 0.5, 0.25}};
+  a.trajectory = geometry::timeParameterize({a.path[0], a.path[1]},
+                                            {Eigen::Vector3d(0.5, 0.5, 1), Eigen::Vector3d(1, 1, 2)}, 0.1);
+  plan.actions.push_back(a);
+  MotionSmoothing m;
+  m.action = 0;
+  m.status = "shortcut";
+  m.message = "Ipopt: maximum number of iterations reached";
+  m.length_before_m = 1.5;
+  m.length_after_m = 1.1180339887498949;
+  m.min_clearance_m = 0.012;
+  m.max_jerk = 41.5;
+  m.duration_s = 2.75;
+  m.ipopt_iterations = 50;
+  m.ipopt_time_s = 0.0123;
+  m.time_s = 0.02;
+  plan.stats.motions.push_back(m);
+  plan.stats.smoothing_time_s = 0.03;
+  plan.stats.ipopt_iterations = 50;
+  plan.stats.ipopt_time_s = 0.0123;
+  const std::string path = (dir_ / "plan.json").string();
+  writePlan(plan, path);
+  const Plan back = readPlan(path);
+  ASSERT_EQ(back.actions.size(), 1u);
+  const geometry::Trajectory &t = a.trajectory, &u = back.actions[0].trajectory;
+  ASSERT_GT(t.q.size(), 2u);
+  ASSERT_EQ(u.q.size(), t.q.size());
+  for (std::size_t k = 0; k < t.q.size(); ++k) {
+    EXPECT_EQ(u.t_s[k], t.t_s[k]);
+    EXPECT_EQ(u.q[k], t.q[k]);
+  }
+  ASSERT_EQ(back.stats.motions.size(), 1u);
+  const MotionSmoothing& n = back.stats.motions[0];
+  EXPECT_EQ(n.action, 0);
+  EXPECT_EQ(n.status, m.status);
+  EXPECT_EQ(n.message, m.message);
+  EXPECT_EQ(n.length_after_m, m.length_after_m);
+  EXPECT_EQ(n.min_clearance_m, m.min_clearance_m);
+  EXPECT_EQ(n.max_jerk, m.max_jerk);
+  EXPECT_EQ(n.duration_s, m.duration_s);
+  EXPECT_EQ(n.ipopt_iterations, 50);
+  EXPECT_EQ(back.stats.smoothing_time_s, 0.03);
+  EXPECT_EQ(back.stats.ipopt_iterations, 50);
+  EXPECT_EQ(planToJson(back), planToJson(plan));
+}
+
+TEST_F(PlanTrajectoryIoTest, OlderPlansWithoutTrajectoriesStillRead) {
+  const std::string path = write("old.json",
+                                 "{\"format\": \"weave-plan\", \"version\": 1, \"problem\": \"p\", \"seed\": 1, \"cost\": 0,\n"
+                                 " \"actions\": [{\"type\": \"transit\", \"step\": 1, \"robot\": \"nao\", \"path\": [[0, 0, 0]], \"cost\": 0}],\n"
+                                 " \"statistics\": {\"horizon\": 1}}\n");
+  const Plan plan = readPlan(path);
+  ASSERT_EQ(plan.actions.size(), 1u);
+  EXPECT_TRUE(plan.actions[0].trajectory.q.empty());
+  EXPECT_TRUE(plan.stats.motions.empty());
+}
+
+TEST_F(PlanTrajectoryIoTest, MalformedTrajectoriesAreNamed) {
+  auto error = [&](const std::string& trajectory) {
+    const std::string path = write("bad.json",
+                                   "{\"format\": \"weave-plan\", \"version\": 1, \"problem\": \"p\", \"seed\": 1, \"cost\": 0,\n"
+                                   " \"actions\": [{\"type\": \"transit\", \"step\": 1, \"robot\": \"nao\", \"path\": [[0, 0, 0]],"
+                                   " \"trajectory\": " + trajectory + ", \"cost\": 0}]}\n");
+    try {
+      readPlan(path);
+    } catch (const PlanFormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("[[0, 0, 0]]").find("action 0 (transit): trajectory[0] [t, x, y, theta] must be an array of 4 numbers"),
+            std::string::npos)
+      << error("[[0, 0, 0]]");
+  EXPECT_NE(error("[]").find("field 'trajectory' must be a non-empty array"), std::string::npos);
+  EXPECT_NE(error("{}").find("field 'trajectory' must be a non-empty array"), std::string::npos);
+  // Pick actions have no trajectory.
+  const std::string pick = write("pick.json",
+                                 "{\"format\": \"weave-plan\", \"version\": 1, \"problem\": \"p\", \"seed\": 1, \"cost\": 0,\n"
+                                 " \"actions\": [{\"type\": \"pick\", \"step\": 1, \"robot\": \"nao\", \"object\": \"o\","
+                                 " \"X_BO\": {\"xyz\": [0, 0, 0], \"quat\": [1, 0, 0, 0]}, \"base\": [0, 0, 0],"
+                                 " \"X_WO\": {\"xyz\": [0, 0, 0], \"quat\": [1, 0, 0, 0]}, \"trajectory\": [[0, 0, 0, 0]], \"cost\": 0}]}\n");
+  EXPECT_THROW(readPlan(pick), PlanFormatError);
 }
 
 }  // namespace

@@ -76,6 +76,52 @@ TEST(Scenario3, AnIntermediatePlacementIsNeeded) {
   EXPECT_GE(s.learned_constraints, 1);
 }
 
+// Every motion is smoothed (or says why not) and timed; with smoothing off the planner's paths
+// stay, still timed. Both validate.
+TEST(Smoothing, MotionsAreSmoothedAndTimed) {
+  const std::string file = example("scenario1_n2.yaml");
+  const Problem p = loadProblem(file);
+  SolverOptions o;
+  o.max_horizon = 12;
+  const SolveResult on = solve(p, o);
+  expectValidPlan(file, on);
+  o.smooth = false;
+  const SolveResult off = solve(p, o);
+  expectValidPlan(file, off);
+  const PlanStatistics &s = on.plan.stats, &t = off.plan.stats;
+  ASSERT_EQ(s.motions.size(), t.motions.size());
+  ASSERT_FALSE(s.motions.empty());
+  int smoothed = 0;
+  double before = 0, after = 0;
+  for (std::size_t k = 0; k < s.motions.size(); ++k) {
+    const MotionSmoothing& m = s.motions[k];
+    const PlanAction& a = on.plan.actions[m.action];
+    EXPECT_TRUE(a.type == ActionType::Transit || a.type == ActionType::Transfer);
+    EXPECT_FALSE(a.trajectory.q.empty());
+    EXPECT_GT(m.duration_s, 0.0);
+    EXPECT_NEAR(a.trajectory.duration_s(), m.duration_s, 1e-12);
+    smoothed += m.status == "smoothed";
+    if (m.status == "smoothed" || m.status == "shortcut") {
+      EXPECT_GE(m.min_clearance_m, o.smoothing.margin_m - 1e-6) << k;
+      // The objective also weighs turning and acceleration: x, y length may grow a little.
+      EXPECT_LE(m.length_after_m, 1.05 * m.length_before_m) << k;
+    } else {
+      EXPECT_FALSE(m.message.empty()) << k;
+    }
+    before += m.length_before_m;
+    after += m.length_after_m;
+    EXPECT_EQ(t.motions[k].status, "skipped");
+    EXPECT_EQ(t.motions[k].length_after_m, t.motions[k].length_before_m);
+    EXPECT_FALSE(off.plan.actions[t.motions[k].action].trajectory.q.empty());
+  }
+  EXPECT_GE(smoothed, 1);
+  EXPECT_LT(after, before);
+  EXPECT_NEAR(on.plan.cost, after, 1e-9);  // motions cost their smoothed length
+  EXPECT_GT(s.ipopt_iterations, 0);
+  EXPECT_GT(s.smoothing_time_s, 0.0);
+  EXPECT_EQ(t.ipopt_iterations, 0);
+}
+
 TEST(NoPlan, ClosedRoomIsProvenInfeasibleQuickly) {
   const SolveResult r = solveFile(example("unreachable_container.yaml"));
   EXPECT_EQ(r.status, SolveStatus::Infeasible);

@@ -561,5 +561,94 @@ TEST_F(ValidateTest, SvgViewBoxIsTheFloorWithMargins) {
   EXPECT_NE(planToSvg(p, nullptr).find("viewBox=\"-150.0 -2150.0 3300.0 2300.0\""), std::string::npos);
 }
 
+
+// Timed trajectories: within the robot's limits (defaults here: 0.5 m/s, 1 rad/s; twice that per
+// second), on the path from end to end.
+geometry::TimingLimits roomLimits(const Problem& p) { return {p.robots[0].velocityLimits(), p.robots[0].accelerationLimits()}; }
+
+Plan timedPlan(const Problem& p) {
+  Plan plan = validPlan();
+  for (PlanAction& a : plan.actions)
+    if (a.type == ActionType::Transit || a.type == ActionType::Transfer) {
+      geometry::Path path;
+      for (const Eigen::Vector3d& q : a.path) path.push_back(q);
+      a.trajectory = geometry::timeParameterize(path, roomLimits(p));
+    }
+  return plan;
+}
+
+TEST_F(ValidateTest, TimedTrajectoriesAreValid) {
+  const Problem p = load(kRoom);
+  EXPECT_EQ(roomLimits(p).max_velocity, Eigen::Vector3d(0.5, 0.5, 1.0));
+  EXPECT_EQ(roomLimits(p).max_acceleration, Eigen::Vector3d(1.0, 1.0, 2.0));
+  const ValidationResult v = validatePlan(p, timedPlan(p));
+  EXPECT_TRUE(v.ok) << v.message;
+}
+
+TEST_F(ValidateTest, TrajectoryTooFast) {
+  const Problem p = load(kRoom);
+  Plan plan = timedPlan(p);
+  for (double& t : plan.actions[2].trajectory.t_s) t *= 0.8;
+  const ValidationResult v = validatePlan(p, plan);
+  EXPECT_FALSE(v.ok);
+  EXPECT_EQ(v.action, 2);
+  EXPECT_TRUE(startsWith(v.message, "action 2 (transfer, step 1, box1): trajectory: ")) << v.message;
+  EXPECT_NE(v.message.find("> limit"), std::string::npos) << v.message;
+}
+
+TEST_F(ValidateTest, TrajectoryTimeMustIncrease) {
+  const Problem p = load(kRoom);
+  Plan plan = timedPlan(p);
+  plan.actions[0].trajectory.t_s[3] = plan.actions[0].trajectory.t_s[2];
+  const ValidationResult v = validatePlan(p, plan);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.message.find("time does not increase at sample 3"), std::string::npos) << v.message;
+}
+
+TEST_F(ValidateTest, TrajectoryOffThePath) {
+  const Problem p = load(kRoom);
+  Plan plan = timedPlan(p);
+  // A sample moved 1 cm sideways (still within the limits: the step is small).
+  geometry::Trajectory& t = plan.actions[2].trajectory;
+  ASSERT_GT(t.q.size(), 10u);
+  t.q[5].y() += 0.001;
+  const ValidationResult v = validatePlan(p, plan);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.message.find("trajectory sample 5"), std::string::npos) << v.message;
+  EXPECT_NE(v.message.find("is not on the path"), std::string::npos) << v.message;
+}
+
+TEST_F(ValidateTest, TrajectoryMustSpanThePath) {
+  const Problem p = load(kRoom);
+  Plan plan = timedPlan(p);
+  // Timed (within the limits) for the first half of the path only.
+  const Eigen::Vector3d half = 0.5 * (plan.actions[0].path.front() + plan.actions[0].path.back());
+  plan.actions[0].trajectory = geometry::timeParameterize({plan.actions[0].path.front(), half}, roomLimits(p));
+  const ValidationResult v = validatePlan(p, plan);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.message.find("trajectory ends at"), std::string::npos) << v.message;
+}
+
+TEST_F(ValidateTest, TrajectoryLimitsComeFromTheProblem) {
+  std::string slow = kRoom;
+  const std::string robot = "start: [0.4, 1.0, 0]}";
+  slow.replace(slow.find(robot), robot.size(), "start: [0.4, 1.0, 0], max_velocity: 0.2}");
+  const Problem fast_problem = load(kRoom);
+  const Plan plan = timedPlan(fast_problem);  // timed for 0.5 m/s
+  const ValidationResult v = validatePlan(load(slow), plan);
+  EXPECT_FALSE(v.ok);
+  EXPECT_NE(v.message.find("velocity"), std::string::npos) << v.message;
+}
+
+TEST_F(ValidateTest, DefaultLimitsOfUrdfRobots) {
+  const Problem p = loadProblem(WEAVE_SOURCE_DIR "/examples/panda_table/three_blocks.yaml");
+  const Robot& panda = p.robots.front();
+  const Eigen::VectorXd v = panda.velocityLimits(), a = panda.accelerationLimits();
+  ASSERT_EQ(v.size(), panda.model->numDofs());
+  EXPECT_EQ(v[0], panda.model->velocityLimits()[0]);  // from the URDF
+  EXPECT_GT(v[0], 0.0);
+  EXPECT_EQ(a, 2.0 * v);
+}
+
 }  // namespace
 }  // namespace weave

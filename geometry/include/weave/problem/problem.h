@@ -115,6 +115,14 @@ struct Robot {
   // (to the near face of the object), and the height of a carried object's bottom face.
   double reach_m = 0.3;
   double carry_height_m = 0.25;
+  // Limits of timed trajectories, per dof (model->dofNames() order): m/s or rad/s, and m/s^2 or
+  // rad/s^2. Empty: the defaults of velocityLimits() / accelerationLimits().
+  Eigen::VectorXd max_velocity, max_acceleration;
+  // max_velocity if given; else per dof the URDF's velocity limit, or kDefaultBaseVelocity for
+  // planar base dofs (and joints whose URDF gives none).
+  Eigen::VectorXd velocityLimits() const;
+  // max_acceleration if given; else kDefaultAccelerationPerVelocity times velocityLimits().
+  Eigen::VectorXd accelerationLimits() const;
   // Body pairs never checked: "robot/link" names, or obstacle, container and object names.
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
   SourceLocation where;
@@ -153,6 +161,12 @@ struct Problem {
   const Container* findContainer(const std::string& name) const;
   const Obstacle* findObstacle(const std::string& name) const;
 };
+
+// Default limits: a planar base moves at 0.5 m/s and turns at 1 rad/s (also for URDF joints
+// without a velocity limit); accelerations reach those speeds in 0.5 s.
+inline constexpr double kDefaultBaseVelocity_m_s = 0.5;
+inline constexpr double kDefaultBaseVelocity_rad_s = 1.0;
+inline constexpr double kDefaultAccelerationPerVelocity_1_s = 2.0;
 
 // How far an object's lowest point may be from the surface it rests on (goals, validation).
 inline constexpr double kRestTolerance_m = 0.01;

@@ -8,7 +8,10 @@
 //   transfer (robot, object, path)               move holding the object at X_BO
 //   place    (robot, object, base, X_WO)         put it down at X_WO
 //   push     (robot, object, base, X_WO_from, X_WO_to)  move clutter aside without a grasp
-// Base configurations are (x_m, y_m, theta_rad).
+// Base configurations are (x_m, y_m, theta_rad). Every transit and transfer also carries its
+// timed trajectory: samples (t_s, q) along `path`, within the robot's velocity and acceleration
+// limits (geometry/trajectory.h); the path is the smoothed one unless smoothing was off or fell
+// back (statistics say which).
 //
 //   weave::Plan plan = weave::readPlan("plan.json");          // throws PlanFormatError
 //   weave::ValidationResult v = weave::validatePlan(problem, plan);
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include "weave/geometry/pose.h"
+#include "weave/geometry/trajectory.h"
 #include "weave/problem/problem.h"
 
 namespace weave {
@@ -41,7 +45,24 @@ struct PlanAction {
   Isometry3d X_WO = Isometry3d::Identity();         // pick: before; place: after; push: from
   Isometry3d X_WO_to = Isometry3d::Identity();      // push: after
   std::vector<Eigen::Vector3d> path;                // transit, transfer
+  // transit, transfer: the timed motion along `path`, samples q = (x_m, y_m, theta_rad); empty
+  // when not timed (plans written before trajectories existed).
+  geometry::Trajectory trajectory;
   double cost = 0.0;                                // estimated (path length in meters)
+};
+
+// How one motion (transit or transfer) of the plan was smoothed and timed.
+struct MotionSmoothing {
+  int action = -1;         // index into Plan::actions
+  std::string status;      // "smoothed", "shortcut", "original" (smoothing fell back), "skipped" (off)
+  std::string message;     // why it fell back
+  double length_before_m = 0.0, length_after_m = 0.0;  // x, y path length
+  double min_clearance_m = 0.0;  // certified lower bound along the final path (0 when skipped)
+  double max_jerk = 0.0;         // of the timed trajectory: largest |jerk| of a dof (m/s^3 or rad/s^3)
+  double duration_s = 0.0;       // of the timed trajectory
+  int ipopt_iterations = 0;
+  double ipopt_time_s = 0.0;
+  double time_s = 0.0;           // smoothing, re-validation and timing of this motion
 };
 
 struct PlanStatistics {
@@ -58,6 +79,11 @@ struct PlanStatistics {
   double total_time_s = 0.0;
   int placements = 0, configs = 0, accesses = 0;
   std::vector<int> learned_per_candidate;  // constraints learned after candidate i
+  // Smoothing and time parameterization, after the search (included in total_time_s).
+  double smoothing_time_s = 0.0;
+  int ipopt_iterations = 0;
+  double ipopt_time_s = 0.0;
+  std::vector<MotionSmoothing> motions;  // one per transit and transfer, in order
 };
 
 struct Plan {
@@ -96,7 +122,9 @@ struct ValidationResult {
 };
 
 // Replays the plan on the problem, independently of the solver: preconditions and effects of
-// every action, collisions of every motion at a fine resolution, the goals at the end.
+// every action, collisions of every motion at a fine resolution, the goals at the end. A motion's
+// trajectory, when there is one, must follow its path from end to end, with time increasing
+// from 0 and within the robot's velocity and acceleration limits.
 ValidationResult validatePlan(const Problem& problem, const Plan& plan, const ValidationOptions& options = {});
 
 // A top-down SVG picture: floor, obstacles, containers, regions, objects at their initial

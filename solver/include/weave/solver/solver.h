@@ -17,11 +17,16 @@
 #include <string>
 
 #include "weave/encoder/encoder.h"
+#include "weave/geometry/trajectory.h"
 #include "weave/placement_graph/placement_graph.h"
 #include "weave/problem/problem.h"
 #include "weave/solver/plan.h"
 
 namespace weave {
+
+// Smoothing options for a planar base (x_m, y_m, theta_rad): theta weighted 0.2 m/rad as in the
+// planner, replayed at the validator's 5 mm / 0.02 rad.
+geometry::SmoothingOptions defaultPlanarSmoothing();
 
 struct SolverOptions {
   std::uint32_t seed = 1;
@@ -29,6 +34,10 @@ struct SolverOptions {
   int max_horizon = 40;
   placement_graph::PlacementGraphOptions graph;
   encoder::EncoderOptions encoder;
+  // Smooth every transit and transfer (Ipopt) before timing them; off: `weave solve --no-smooth`.
+  // Motions are timed either way.
+  bool smooth = true;
+  geometry::SmoothingOptions smoothing = defaultPlanarSmoothing();
   // Called with one line of progress (horizon, candidates, learned constraints); may be empty.
   std::function<void(const std::string&)> log;
 };
@@ -49,5 +58,13 @@ struct SolveResult {
 
 // Throws placement_graph::UnsupportedProblem for problems outside what the solver handles.
 SolveResult solve(const Problem& problem, const SolverOptions& options);
+
+// The last stage of solve(), on a plan whose motions are the planner's paths: smooths (if
+// options.smooth, until the deadline) and times every transit and transfer in place, with the
+// objects where the plan has them at that step, records it in plan.stats (smoothing fields,
+// action costs), and validates the plan. A smoothed motion the validator rejects is put back to
+// the planner's path (retimed), and the plan validated again. Returns the last validation.
+ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const SolverOptions& options,
+                                   geometry::Clock::time_point deadline);
 
 }  // namespace weave

@@ -1,0 +1,211 @@
+// Smoothing benchmark (issue 7): solves tidy-up problems with smoothing on, over several seeds,
+// and reports per problem the median path-length reduction of a motion, the smoothing time per
+// motion, smoothing's share of the total solve time, how motions ended (smoothed, shortcut,
+// kept), and, for motions whose straight line between the ends is collision-free (replayed here
+// at 5 mm / 0.02 rad in the scene of that step), the ratio of the smoothed length to it.
+//
+//   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N]
+// Default problems: examples/tidyup/scenario1_n1..6, scenario2, scenario3. The solver does not
+// plan arms yet, so for the Panda (examples/panda_table/three_blocks.yaml) N joint-space paths
+// from the start to seeded random collision-free configurations are planned with
+// JointMotionPlanner (OMPL RRTConnect, shortcut) and smoothed with the same smoother (8 dofs).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <random>
+
+#include "weave/geometry/joint_motion.h"
+#include "weave/geometry/planar_motion.h"
+#include "weave/geometry/trajectory.h"
+#include "weave/problem/problem_scene.h"
+#include "weave/solver/solver.h"
+
+namespace {
+
+using namespace weave;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int indexOf(const std::vector<Object>& objects, const std::string& name) {
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+// For each transit and transfer of the plan (in order): is the straight motion between its ends
+// collision-free with the objects where the plan has them (and the carried one attached)?
+std::vector<bool> straightFree(const Problem& problem, const Plan& plan) {
+  ProblemScene ps = buildScene(problem);
+  geometry::CollisionScene& scene = ps.scene;
+  const geometry::RobotId robot = ps.robots.front();
+  const geometry::BodyId base = scene.robotBodies(robot).front();
+  std::vector<Isometry3d> X_WO;
+  for (const Object& o : problem.objects) X_WO.push_back(o.X_WO_initial);
+  std::vector<bool> out;
+  for (const PlanAction& a : plan.actions) {
+    const int o = a.type == ActionType::Transit ? -1 : indexOf(problem.objects, a.object);
+    if (a.type == ActionType::Place) X_WO[o] = a.X_WO;
+    if (a.type == ActionType::Push) X_WO[o] = a.X_WO_to;
+    if (a.type != ActionType::Transit && a.type != ActionType::Transfer) continue;
+    for (std::size_t k = 0; k < X_WO.size(); ++k) scene.setBodyPose(ps.object_bodies[k], X_WO[k]);
+    const Eigen::Vector3d q0 = a.path.front();
+    scene.setRobotConfiguration(robot, q0);
+    std::vector<std::pair<geometry::BodyId, int>> attached;
+    if (a.type == ActionType::Transfer) {
+      const geometry::BodyId body = ps.object_bodies[o];
+      scene.setBodyPose(body, geometry::poseFromPlanar(q0.x(), q0.y(), q0.z()) * a.X_BO);
+      scene.attach(body, robot, scene.linkOf(base));
+      for (geometry::BodyId l : scene.robotBodies(robot)) scene.allowCollision(body, l);
+      attached.emplace_back(body, scene.linkOf(base));
+    }
+    {
+      geometry::SceneClearance clearance(scene, robot, attached);
+      clearance.setFloorBounds(problem.floor_min_m, problem.floor_max_m);
+      const geometry::Path line =
+          geometry::unwrapPath({Eigen::VectorXd(a.path.front()), Eigen::VectorXd(a.path.back())}, {2});
+      out.push_back(geometry::replayPath(clearance, line, Eigen::Vector3d(0.005, 0.005, 0.02)) < 0);
+    }
+    for (const auto& [body, link] : attached) {
+      scene.detach(body);
+      for (geometry::BodyId l : scene.robotBodies(robot)) scene.allowCollision(body, l, false);
+    }
+  }
+  return out;
+}
+
+// Joint-space paths of the Panda smoothed: one table row.
+void pandaRows(int n, std::uint32_t seed) {
+  const Problem problem = loadProblem(std::string(WEAVE_SOURCE_DIR) + "/examples/panda_table/three_blocks.yaml");
+  ProblemScene ps = buildScene(problem);
+  const geometry::RobotId robot = ps.robots.front();
+  const geometry::RobotModel& model = *problem.robots.front().model;
+  geometry::JointPlannerOptions jo;
+  jo.seed = seed;
+  geometry::JointMotionPlanner planner(ps.scene, robot, {}, jo);
+  std::mt19937 rng(seed);
+  const Eigen::VectorXd q0 = problem.robots.front().q_start;
+  std::vector<double> reduction, ms, ratio, iterations;
+  int smoothed = 0, shortcut = 0, kept = 0, paths = 0, straight = 0;
+  const auto far = geometry::Clock::now() + std::chrono::seconds(60);
+  for (int attempt = 0; paths < n && attempt < 20 * n; ++attempt) {
+    Eigen::VectorXd q = q0;
+    for (int d : planner.dofs()) {
+      std::uniform_real_distribution<double> u(model.lowerLimits()[d], model.upperLimits()[d]);
+      q[d] = u(rng);
+    }
+    if (!planner.isValid(q)) continue;
+    const geometry::JointResult r = planner.plan(q0, q, far);
+    if (r.status != geometry::JointStatus::Found || r.path.size() < 2) continue;
+    ++paths;
+    ps.scene.setRobotConfiguration(robot, q0);
+    geometry::SceneClearance clearance(ps.scene, robot);
+    geometry::SmoothingOptions so;
+    so.replay_step = Eigen::VectorXd::Constant(model.numDofs(), 0.01);
+    const geometry::SmoothingResult s = geometry::smoothPath(clearance, r.path, so, far);
+    smoothed += s.status == geometry::SmoothingStatus::Smoothed;
+    shortcut += s.status == geometry::SmoothingStatus::Shortcut;
+    kept += s.status == geometry::SmoothingStatus::Original;
+    ms.push_back(1000 * s.time_s);
+    iterations.push_back(s.ipopt_iterations);
+    reduction.push_back(1 - s.length_after / s.length_before);
+    if (planner.isMotionValid(q0, q)) {
+      ++straight;
+      ratio.push_back(s.length_after / (q - q0).norm());
+    }
+  }
+  std::printf("| panda three_blocks (joint space, %d paths) | %d | %d / %d / %d | %.1f %% | %.1f | median Ipopt iterations %.0f | | %d | %.3f / %.3f |\n",
+              n, paths, smoothed, shortcut, kept, 100 * median(reduction), median(ms), median(iterations), straight,
+              median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 5;
+  double time_limit = 60;
+  std::string problems;
+  int panda = 10;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
+    else if (a == "--time-limit") time_limit = std::atof(argv[i + 1]);
+    else if (a == "--problems") problems = argv[i + 1];
+    else if (a == "--panda") panda = std::atoi(argv[i + 1]);
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  std::vector<std::string> files;
+  if (problems.empty()) {
+    for (int n = 1; n <= 6; ++n) files.push_back(std::string(WEAVE_SOURCE_DIR) + "/examples/tidyup/scenario1_n" + std::to_string(n) + ".yaml");
+    files.push_back(std::string(WEAVE_SOURCE_DIR) + "/examples/tidyup/scenario2.yaml");
+    files.push_back(std::string(WEAVE_SOURCE_DIR) + "/examples/tidyup/scenario3.yaml");
+  } else {
+    std::stringstream s(problems);
+    for (std::string f; std::getline(s, f, ',');) files.push_back(f);
+  }
+  std::printf("| problem | solved | motions | smoothed / shortcut / kept | median length reduction | median smoothing ms per motion | "
+              "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<double> all_reduction, all_share, all_time, all_ratio;
+  for (const std::string& file : files) {
+    const Problem problem = loadProblem(file);
+    std::vector<double> reduction, ms, share, total, ratio;
+    int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      SolverOptions o;
+      o.seed = static_cast<std::uint32_t>(seed);
+      o.time_limit_s = time_limit;
+      const SolveResult r = solve(problem, o);
+      if (r.status != SolveStatus::PlanFound) continue;
+      ++solved;
+      const PlanStatistics& s = r.plan.stats;
+      share.push_back(s.smoothing_time_s / s.total_time_s);
+      total.push_back(s.total_time_s);
+      const std::vector<bool> free = straightFree(problem, r.plan);
+      for (std::size_t k = 0; k < s.motions.size(); ++k) {
+        const MotionSmoothing& m = s.motions[k];
+        ++motions;
+        smoothed += m.status == "smoothed";
+        shortcut += m.status == "shortcut";
+        kept += m.status == "original";
+        ms.push_back(1000 * m.time_s);
+        if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
+        const PlanAction& a = r.plan.actions[m.action];
+        const double line = (a.path.back().head<2>() - a.path.front().head<2>()).norm();
+        if (k < free.size() && free[k] && line > 0.05) {
+          ++straight;
+          ratio.push_back(m.length_after_m / line);
+        }
+      }
+    }
+    const std::string name = file.substr(file.find_last_of('/') + 1);
+    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f |\n", name.c_str(), solved,
+                seeds, motions, smoothed, shortcut, kept, 100 * median(reduction), median(ms), 100 * median(share),
+                median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()));
+    std::fflush(stdout);
+    all_reduction.insert(all_reduction.end(), reduction.begin(), reduction.end());
+    all_share.insert(all_share.end(), share.begin(), share.end());
+    all_time.insert(all_time.end(), ms.begin(), ms.end());
+    all_ratio.insert(all_ratio.end(), ratio.begin(), ratio.end());
+  }
+  std::printf("| all | | %zu | | %.1f %% | %.1f | %.1f %% | | %zu | %.3f / %.3f |\n", all_time.size(), 100 * median(all_reduction),
+              median(all_time), 100 * median(all_share), all_ratio.size(), median(all_ratio),
+              all_ratio.empty() ? 0.0 : *std::max_element(all_ratio.begin(), all_ratio.end()));
+  if (panda > 0) {
+    std::printf("\n| robot | paths | smoothed / shortcut / kept | median length reduction | median smoothing ms per path | | | straight-free paths | median / max length ratio to the straight line |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    pandaRows(panda, 1);
+  }
+  return 0;
+}

@@ -1,0 +1,213 @@
+// Trajectories: smoothing a planner's path with Ipopt, re-validating it, and timing it under
+// per-dof velocity and acceleration limits. Generic over n-dof configuration spaces (a planar
+// base (x_m, y_m, theta_rad), an arm's joints, an arm on a planar base).
+//
+// A path is a polyline in configuration space: between waypoints q moves linearly (callers
+// unwrap continuous joints first, see unwrapPath). Clearance comes from a ClearanceModel; the
+// one built on a CollisionScene (SceneClearance) measures the signed distance of every moving
+// body (robot links and attached, carried bodies) to everything else it may collide with, and
+// turns the witness points into gradients d(distance)/dq = n^T J with RobotModel::pointJacobian.
+//
+// Smoothing solves, over the interior waypoints of the densified path (the ends are fixed):
+//   minimize   w_v * N   * sum_i |W (q_{i+1} - q_i)|^2 + w_a * N^3 * sum_i |W (q_{i+1} - 2 q_i + q_{i-1})|^2
+//   subject to joint limits, and for every segment i and moving body k
+//              (d_k(q_i) + d_k(q_{i+1}) - delta_k(q_i, q_{i+1})) / 2 >= margin
+// where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
+// the segment (L_kj: its largest speed per unit of dof j). Distance is 1-Lipschitz in the
+// bodies' point positions, so the left side is a lower bound of body k's clearance at every
+// state of the segment, not only at the waypoints: a solution keeps the margin continuously.
+// The warm start is the planner's path, shortcut (segments certified at the margin) and densified
+// where its clearance is small. If Ipopt fails,
+// the path is shortcut instead (straight segments accepted only with the same certificate), or
+// the original is kept; the result says which and why. Every result is replayed for collision at
+// a fine resolution (replayPath) before it is returned as smoothed or shortcut.
+//
+//   SceneClearance clearance(scene, robot, {{carried_body, hand_link}});
+//   SmoothingResult s = smoothPath(clearance, path, SmoothingOptions{}, deadline);
+//   Trajectory t = timeParameterize(s.path, TimingLimits{v_max, a_max});
+//   TrajectoryStats ts = trajectoryStats(t);  // duration_s, max_velocity, max_jerk
+#pragma once
+
+#include <Eigen/Core>
+#include <chrono>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "weave/geometry/collision_scene.h"
+#include "weave/geometry/robot_model.h"
+
+namespace weave::geometry {
+
+using Path = std::vector<Eigen::VectorXd>;
+
+// Clearance of a robot (and what it carries) at a configuration, with gradients.
+class ClearanceModel {
+ public:
+  virtual ~ClearanceModel() = default;
+  virtual int numDofs() const = 0;
+  // Number of moving bodies k (robot links with geometry, attached bodies).
+  virtual int numBodies() const = 0;
+  // Largest speed of a point of body k per unit speed of each dof (meters per dof unit): any
+  // point moves at most sum_j L_kj |dq_j| when q moves linearly by dq.
+  virtual const Eigen::VectorXd& pointSpeedBound(int body) const = 0;
+  // Signed distance of each moving body to everything it may collide with (meters; +inf when
+  // there is nothing), and, if `gradients` is given, d(distance)/dq for each (numBodies x n).
+  virtual void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m,
+                         Eigen::MatrixXd* gradients) const = 0;
+  // Plain collision check (no margin) at q, as a validator sees it.
+  virtual bool collisionFree(const Eigen::VectorXd& q) const = 0;
+  virtual const Eigen::VectorXd& lowerLimits() const = 0;
+  virtual const Eigen::VectorXd& upperLimits() const = 0;
+};
+
+// A ClearanceModel over a CollisionScene: robot `robot`'s links and the `attached` bodies (each
+// with the robot link that holds it; the caller attaches them with scene.attach first). Optional
+// floor bounds (x, y): collisionFree then also requires every moving body's AABB inside them, and
+// distances count the gap of that AABB to the floor's edges as one more obstacle.
+// The scene is modified (the robot's configuration) by every query: not thread-safe.
+class SceneClearance : public ClearanceModel {
+ public:
+  SceneClearance(CollisionScene& scene, RobotId robot, std::vector<std::pair<BodyId, int>> attached = {});
+  void setFloorBounds(const Vector2d& floor_min_m, const Vector2d& floor_max_m);
+
+  int numDofs() const override;
+  int numBodies() const override { return static_cast<int>(bodies_.size()); }
+  const Eigen::VectorXd& pointSpeedBound(int body) const override { return bodies_[body].L; }
+  void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m, Eigen::MatrixXd* gradients) const override;
+  bool collisionFree(const Eigen::VectorXd& q) const override;
+  const Eigen::VectorXd& lowerLimits() const override;
+  const Eigen::VectorXd& upperLimits() const override;
+  BodyId body(int k) const { return bodies_[k].id; }
+
+ private:
+  struct Moving {
+    BodyId id = -1;
+    int link = -1;  // robot link that moves it
+    Eigen::VectorXd L;
+  };
+  // d(p_W fixed on `link`)/dq, 3 x n.
+  Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const;
+  int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
+  double floorGap(BodyId b) const;  // smallest gap of b's AABB to the floor's edges (x, y)
+
+  CollisionScene& scene_;
+  RobotId robot_;
+  const RobotModel& model_;
+  std::vector<Moving> bodies_;
+  bool has_floor_ = false;
+  Vector2d floor_min_m_ = Vector2d::Zero(), floor_max_m_ = Vector2d::Zero();
+};
+
+using Clock = std::chrono::steady_clock;
+
+struct SmoothingOptions {
+  double velocity_weight = 1.0;
+  double acceleration_weight = 0.1;
+  // Per-dof metric weights W (empty: all 1). For a planar base e.g. (1, 1, 0.2 m/rad).
+  Eigen::VectorXd dof_weights;
+  // Clearance kept along the whole path (continuously, by the segment bound above).
+  double margin_m = 0.003;
+  // Densification: segments at most this long in the W metric, and split further while the
+  // warm start's certified clearance is below the margin (at most max_splits halvings).
+  double max_segment = 0.3;
+  int max_splits = 10;
+  int max_waypoints = 400;
+  // Ipopt.
+  int max_iterations = 30;
+  double tolerance = 1e-3;  // Ipopt's tol (acceptable: 10x, 3 iterations)
+  // Shortcut the input before densifying it (the warm start is then the shortcut path; a
+  // certified straight line needs no Ipopt at all).
+  bool shortcut_first = true;
+  // Fallbacks when Ipopt fails: shortcutting (else the original path is kept).
+  bool shortcut_fallback = true;
+  // Replay resolution per dof (empty: 0.005 for every dof).
+  Eigen::VectorXd replay_step;
+};
+
+enum class SmoothingStatus {
+  Smoothed,  // Ipopt's solution (or its best feasible iterate), certified and replayed
+  Shortcut,  // Ipopt failed; the shortcut path, replayed
+  Original,  // Ipopt and shortcutting failed (or no time): the input path, unchanged
+};
+const char* toString(SmoothingStatus status);
+
+struct SmoothingResult {
+  SmoothingStatus status = SmoothingStatus::Original;
+  Path path;
+  std::string message;        // why Ipopt (and shortcutting) failed; empty when smoothed
+  double length_before = 0.0;  // W-metric path length
+  double length_after = 0.0;
+  // Certified lower bound of the clearance along the returned path (segment bound above over
+  // the path split so that no body point moves more than 1 cm per piece). Meters.
+  double min_clearance_m = 0.0;
+  int waypoints = 0;  // of the optimized (densified) path
+  // Ipopt converged. When it did not but saw a feasible point that improves on the warm start,
+  // that point is the result (status Smoothed, message says so).
+  bool converged = false;
+  int ipopt_iterations = 0;
+  double ipopt_time_s = 0.0;
+  double time_s = 0.0;  // everything: densification, Ipopt, fallbacks, replay
+};
+
+// Throws GeometryError for a path with a wrong dof count or non-finite values.
+SmoothingResult smoothPath(const ClearanceModel& model, const Path& path, const SmoothingOptions& options,
+                           Clock::time_point deadline = Clock::time_point::max());
+
+// Greedy deterministic shortcutting: from each waypoint, the farthest later waypoint reachable
+// by a straight segment whose certified clearance is at least margin_m.
+Path shortcutPath(const ClearanceModel& model, const Path& path, double margin_m, Clock::time_point deadline);
+
+// Replays the path at `step` per dof (every state checked with collisionFree). Returns the
+// index of the first segment with a colliding state, or -1 when the whole path is free.
+int replayPath(const ClearanceModel& model, const Path& path, const Eigen::VectorXd& step);
+
+// Certified lower bound of the clearance along the path (see SmoothingResult::min_clearance_m).
+double certifiedClearance(const ClearanceModel& model, const Path& path);
+
+// Makes the angle dofs `angles` (continuous joints, a planar base's theta) move along the shorter
+// arc between waypoints, so that linear interpolation of the result is what a validator that
+// interpolates angles along the shorter arc executes.
+Path unwrapPath(const Path& path, const std::vector<int>& angles);
+
+double pathLength(const Path& path, const Eigen::VectorXd& weights);
+
+// ---- time parameterization ----
+
+struct TimingLimits {
+  Eigen::VectorXd max_velocity;      // per dof, > 0 (m/s or rad/s)
+  Eigen::VectorXd max_acceleration;  // per dof, > 0 (m/s^2 or rad/s^2)
+};
+
+// Timed samples (t_s[k], q[k]), t_s[0] = 0, strictly increasing. Between samples q moves
+// linearly: v_k = (q[k+1] - q[k]) / (t[k+1] - t[k]). It starts and ends at rest; the
+// acceleration at sample k is a_k = (v_k - v_{k-1}) / ((dt_{k-1} + dt_k) / 2) with v_{-1} = v_K = 0
+// and dt_{-1} = dt_K = 0 (K segments). The limits hold when |v_kj| <= max_velocity_j and
+// |a_kj| <= max_acceleration_j for every k, j.
+struct Trajectory {
+  std::vector<double> t_s;
+  std::vector<Eigen::VectorXd> q;
+  double duration_s() const { return t_s.empty() ? 0.0 : t_s.back(); }
+};
+
+// Time-optimal along the path in the discrete sense above: the path is resampled so that no
+// sample is farther than max_sample_step (max-norm over dofs, dof units) from the next (every
+// waypoint kept: the same polyline), then forward and backward passes over the segment speeds.
+// Limits are met with a factor `safety` (< 1) to spare. A path of one waypoint (or none that
+// differ) gives a single sample at t = 0. Throws GeometryError on bad limits.
+Trajectory timeParameterize(const Path& path, const TimingLimits& limits, double max_sample_step = 0.05,
+                            double safety = 0.999);
+
+struct TrajectoryStats {
+  double duration_s = 0.0;
+  Eigen::VectorXd max_velocity;      // largest |v_kj| per dof
+  Eigen::VectorXd max_acceleration;  // largest |a_kj| per dof
+  double max_jerk = 0.0;             // largest |(a_{k+1,j} - a_kj) / dt_k| over k, j
+};
+TrajectoryStats trajectoryStats(const Trajectory& trajectory);
+
+// The first violated limit ("sample 4, dof 2: velocity 1.3 > 1.2"), or "" when within limits
+// (relative tolerance `tolerance`). Also checks that times start at 0 and strictly increase.
+std::string checkTrajectory(const Trajectory& trajectory, const TimingLimits& limits, double tolerance = 1e-6);
+
+}  // namespace weave::geometry

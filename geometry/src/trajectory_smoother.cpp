@@ -1,0 +1,773 @@
+// Path smoothing with Ipopt 3.11 (trajectory.h): the clearance model on CollisionScene, the NLP,
+// shortcutting, replay. Every Ipopt type stays in this file.
+//
+// The Hessian given to Ipopt is the objective's (constant, positive definite: the ends are
+// fixed); the constraints' curvature is left out. The distance's second derivative is not
+// available from witness points, and leaving it out keeps Ipopt's steps those of a convex model
+// of the objective with linearized clearance (as sequential convex smoothers do); Ipopt's line
+// search and filter still see the true constraint values.
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpSolveStatistics.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "weave/geometry/shape.h"
+#include "weave/geometry/trajectory.h"
+
+namespace weave::geometry {
+namespace {
+
+// Distances beyond this are capped (still a lower bound, still 1-Lipschitz): Ipopt needs finite
+// constraint values, and nothing this far matters.
+constexpr double kCap_m = 10.0;
+// Smooth upper bound of |x|: sqrt(x^2 + eps^2) >= |x|, so delta stays an upper bound.
+constexpr double kAbsEps = 1e-7;
+// certifiedClearance splits so that no body point moves more than this per piece.
+constexpr double kCertifyPiece_m = 0.01;
+// Ipopt's constraint violation tolerance; the margin is raised by it so that an accepted
+// solution keeps the margin.
+constexpr double kConstraintTol = 1e-6;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double smoothAbs(double x) { return std::sqrt(x * x + kAbsEps * kAbsEps); }
+
+// How far any point of a body on `link` (within radius_m of the link frame's origin, and within
+// planar_radius_m of a planar base's z axis) moves per unit of each dof, as a sum over the joints
+// between the link and the root (see trajectory.h).
+Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m) {
+  bool on_base = true;  // no moving joint between the link and the base: planar_radius_m applies
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(m.numDofs());
+  double reach = radius_m;  // bound of the distance from the current joint origin to the body
+  for (int l = link; l >= 0;) {
+    const int j = m.links()[l].parent_joint;
+    if (j < 0) break;
+    const Joint& J = m.joints()[j];
+    double per_unit = 0.0, travel = 0.0;
+    switch (J.type) {
+      case JointType::Revolute:
+      case JointType::Continuous: per_unit = reach; break;
+      case JointType::Prismatic:
+        per_unit = 1.0;
+        travel = std::max(std::abs(J.lower), std::abs(J.upper));
+        if (!std::isfinite(travel)) travel = 0.0;  // unbounded prismatic joints: bound grows with q, see below
+        break;
+      case JointType::Fixed: break;
+    }
+    if (J.type != JointType::Fixed) on_base = false;
+    if (J.dof >= 0) L[J.dof] += per_unit;
+    else if (J.mimic_dof >= 0) L[J.mimic_dof] += std::abs(J.mimic_multiplier) * per_unit;
+    reach += J.X_PJ.translation().norm() + travel;
+    l = J.parent_link;
+  }
+  if (m.baseType() == BaseType::Planar) {
+    L[0] += 1.0;
+    L[1] += 1.0;
+    L[2] += on_base ? planar_radius_m : reach + m.basePose().translation().norm();
+  }
+  return L;
+}
+
+// Largest distance of a point of the box from the origin of frame X_WL (planar: from its z axis).
+double radiusAbout(const Aabb& box_W, const Isometry3d& X_WL, bool planar) {
+  double r = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const Vector3d c((i & 1) ? box_W.max_m.x() : box_W.min_m.x(), (i & 2) ? box_W.max_m.y() : box_W.min_m.y(),
+                     (i & 4) ? box_W.max_m.z() : box_W.min_m.z());
+    const Vector3d p_L = X_WL.inverse() * c;
+    r = std::max(r, planar ? p_L.head<2>().norm() : p_L.norm());
+  }
+  return r;
+}
+
+Eigen::VectorXd weightsFor(const SmoothingOptions& o, int n) {
+  if (o.dof_weights.size() == 0) return Eigen::VectorXd::Ones(n);
+  if (o.dof_weights.size() != n || !(o.dof_weights.array() >= 0).all())
+    throw GeometryError("smoothPath: dof_weights must have one non-negative entry per dof");
+  return o.dof_weights;
+}
+
+double delta(const Eigen::VectorXd& L, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double s = 0.0;
+  for (Eigen::Index j = 0; j < L.size(); ++j) s += L[j] * smoothAbs(b[j] - a[j]);
+  return s;
+}
+
+Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& q, Eigen::MatrixXd* G) {
+  Eigen::VectorXd d;
+  m.distances(q, d, G);
+  for (Eigen::Index k = 0; k < d.size(); ++k)
+    if (d[k] > kCap_m) {
+      d[k] = kCap_m;
+      if (G) G->row(k).setZero();
+    }
+  return d;
+}
+
+// The segment bound for every body: min_k (d_k(a) + d_k(b) - delta_k) / 2.
+double segmentBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
+                    const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double c = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < m.numBodies(); ++k) c = std::min(c, 0.5 * (da[k] + db[k] - delta(m.pointSpeedBound(k), a, b)));
+  return c;
+}
+
+double maxDelta(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double d = 0.0;
+  for (int k = 0; k < m.numBodies(); ++k) d = std::max(d, delta(m.pointSpeedBound(k), a, b));
+  return d;
+}
+
+// Certified clearance of the straight segment a -> b; stops early once below `stop_below`.
+double segmentClearance(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                        double stop_below = -std::numeric_limits<double>::infinity()) {
+  const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(m, a, b) / kCertifyPiece_m)));
+  Eigen::VectorXd q_prev = a, d_prev = cappedDistances(m, a, nullptr);
+  double c = std::numeric_limits<double>::infinity();
+  for (int p = 1; p <= pieces; ++p) {
+    const Eigen::VectorXd q = a + (b - a) * (static_cast<double>(p) / pieces);
+    const Eigen::VectorXd d = cappedDistances(m, q, nullptr);
+    c = std::min(c, segmentBound(m, d_prev, d, q_prev, q));
+    if (c < stop_below) return c;
+    q_prev = q;
+    d_prev = d;
+  }
+  return c;
+}
+
+// ---- the NLP ----
+//
+// Variables: the interior waypoints q_1 .. q_{N-2} (n each), then per segment i and dof j a
+// slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear constraints), so that delta_k = sum_j L_kj t_ij
+// is linear and smooth: |x| itself has a kink where a dof stops moving, on which Ipopt cycles.
+// Constraints: clearance (segment i, body k) rows first, then the slack rows.
+class SmoothingNlp : public Ipopt::TNLP {
+ public:
+  SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
+               Clock::time_point deadline)
+      : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
+        K_(model.numBodies()), deadline_(deadline), margin_(o.margin_m + kConstraintTol), feasible_margin_(o.margin_m) {
+    const double M = N_ - 1;
+    for (int j = 0; j < n_; ++j) {
+      cv_.push_back(o.velocity_weight * M * W[j] * W[j]);
+      ca_.push_back(o.acceleration_weight * M * M * M * W[j] * W[j]);
+    }
+    D_.resize(N_);
+    G_.resize(N_);
+    for (int i : {0, N_ - 1}) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
+    t_.assign(static_cast<std::size_t>((N_ - 1) * n_), 0.0);
+    best_f_ = objective();  // a "best feasible" point must improve on the warm start
+    buildHessian();
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = numWaypointVars() + numSlacks();
+    m = numClearanceRows() + 2 * numSlacks();
+    nnz_jac_g = 0;
+    for (int i = 0; i + 1 < N_; ++i) {
+      const int w = interior(i) + interior(i + 1);
+      nnz_jac_g += K_ * n_ * (w + 1) + 2 * n_ * (w + 1);
+    }
+    nnz_h_lag = static_cast<Ipopt::Index>(hess_.size());
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override {
+    const Eigen::VectorXd &lo = m_.lowerLimits(), &hi = m_.upperLimits();
+    for (int v = 0; v < numWaypointVars(); ++v) {
+      const int j = v % n_;
+      x_l[v] = std::isfinite(lo[j]) ? lo[j] : -2e19;
+      x_u[v] = std::isfinite(hi[j]) ? hi[j] : 2e19;
+    }
+    for (int v = numWaypointVars(); v < numWaypointVars() + numSlacks(); ++v) {
+      x_l[v] = 0.0;
+      x_u[v] = 2e19;
+    }
+    for (int c = 0; c < numClearanceRows(); ++c) {
+      g_l[c] = margin_;
+      g_u[c] = 2e19;
+    }
+    for (int c = numClearanceRows(); c < numClearanceRows() + 2 * numSlacks(); ++c) {
+      g_l[c] = 0.0;
+      g_u[c] = 2e19;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
+                          Ipopt::Index, bool, Ipopt::Number*) override {
+    if (!init_x) return true;
+    for (int v = 0; v < numWaypointVars(); ++v) x[v] = q_[1 + v / n_][v % n_];
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) x[slack(i, j)] = std::abs(q_[i + 1][j] - q_[i][j]) + 1e-9;
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override {
+    load(x, new_x);
+    f = objective();
+    return true;
+  }
+
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad) override {
+    load(x, new_x);
+    std::fill(grad, grad + n, 0.0);
+    auto add = [&](int i, int j, double v) {
+      if (interior(i)) grad[(i - 1) * n_ + j] += v;
+    };
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) {
+        const double e = 2 * cv_[j] * (q_[i + 1][j] - q_[i][j]);
+        add(i + 1, j, e);
+        add(i, j, -e);
+      }
+    for (int i = 1; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) {
+        const double e = 2 * ca_[j] * (q_[i + 1][j] - 2 * q_[i][j] + q_[i - 1][j]);
+        add(i + 1, j, e);
+        add(i, j, -2 * e);
+        add(i - 1, j, e);
+      }
+    return true;
+  }
+
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Number* g) override {
+    if (!evaluate(x, new_x)) return false;
+    double worst = std::numeric_limits<double>::infinity();
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int k = 0; k < K_; ++k) {
+        const Eigen::VectorXd& L = m_.pointSpeedBound(k);
+        double dl = 0.0;
+        for (int j = 0; j < n_; ++j) dl += L[j] * t_[i * n_ + j];
+        g[i * K_ + k] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
+        // The certificate itself, with |dq| for the slack: what decides feasibility below.
+        worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)));
+      }
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) {
+        const double dq = q_[i + 1][j] - q_[i][j];
+        g[rowAbs(i, j, 0)] = t_[i * n_ + j] - dq;
+        g[rowAbs(i, j, 1)] = t_[i * n_ + j] + dq;
+      }
+    // Remember the best feasible point seen (iterates and trial points alike).
+    if (worst >= feasible_margin_) {
+      const double f = objective();
+      if (f < best_f_) {
+        best_f_ = f;
+        best_ = q_;
+      }
+    }
+    return true;
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Index, Ipopt::Index* rows,
+                  Ipopt::Index* cols, Ipopt::Number* values) override {
+    if (values && !evaluate(x, new_x)) return false;
+    Ipopt::Index e = 0;
+    auto put = [&](int row, int col, double v) {
+      if (values) values[e] = v;
+      else {
+        rows[e] = row;
+        cols[e] = col;
+      }
+      ++e;
+    };
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int k = 0; k < K_; ++k) {
+        const int row = i * K_ + k;
+        for (int w : {i, i + 1})
+          if (interior(w))
+            for (int j = 0; j < n_; ++j) put(row, (w - 1) * n_ + j, values ? 0.5 * G_[w](k, j) : 0.0);
+        const Eigen::VectorXd& L = m_.pointSpeedBound(k);
+        for (int j = 0; j < n_; ++j) put(row, slack(i, j), -0.5 * L[j]);
+      }
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j)
+        for (int sign : {0, 1}) {
+          const int row = rowAbs(i, j, sign);
+          const double s = sign == 0 ? -1.0 : 1.0;  // row: t - dq  or  t + dq
+          put(row, slack(i, j), 1.0);
+          if (interior(i + 1)) put(row, i * n_ + j, s);          // q_{i+1}: variable block i
+          if (interior(i)) put(row, (i - 1) * n_ + j, -s);       // q_i
+        }
+    return true;
+  }
+
+  bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
+              bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+    Ipopt::Index e = 0;
+    for (const auto& [rc, v] : hess_) {
+      if (values) values[e] = obj_factor * v;
+      else {
+        rows[e] = rc.first;
+        cols[e] = rc.second;
+      }
+      ++e;
+    }
+    return true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    return Clock::now() < deadline_;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    status_ = status;
+    load(x, true);
+    solution_ = q_;
+  }
+
+  Ipopt::SolverReturn status() const { return status_; }
+  const Path& solution() const { return solution_; }
+  // The feasible point (certificate >= margin) with the lowest objective seen; empty if none.
+  const Path& bestFeasible() const { return best_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  static double sq(double x) { return x * x; }
+  int numWaypointVars() const { return (N_ - 2) * n_; }
+  int numSlacks() const { return (N_ - 1) * n_; }
+  int numClearanceRows() const { return (N_ - 1) * K_; }
+  int slack(int i, int j) const { return numWaypointVars() + i * n_ + j; }
+  int rowAbs(int i, int j, int sign) const { return numClearanceRows() + 2 * (i * n_ + j) + sign; }
+  bool interior(int i) const { return i > 0 && i < N_ - 1; }
+
+  double trueDelta(const Eigen::VectorXd& L, int i) const {
+    double s = 0.0;
+    for (int j = 0; j < n_; ++j) s += L[j] * std::abs(q_[i + 1][j] - q_[i][j]);
+    return s;
+  }
+
+  double objective() const {
+    double f = 0.0;
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) f += cv_[j] * sq(q_[i + 1][j] - q_[i][j]);
+    for (int i = 1; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) f += ca_[j] * sq(q_[i + 1][j] - 2 * q_[i][j] + q_[i - 1][j]);
+    return f;
+  }
+
+  void load(const Ipopt::Number* x, bool new_x) {
+    if (new_x) evaluated_ = false;  // D_ and G_ belong to the previous x
+    for (int i = 1; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) q_[i][j] = x[(i - 1) * n_ + j];
+    for (int v = 0; v < numSlacks(); ++v) t_[v] = x[numWaypointVars() + v];
+  }
+
+  bool evaluate(const Ipopt::Number* x, bool new_x) {
+    load(x, new_x);
+    if (evaluated_) return true;
+    try {
+      for (int i = 1; i + 1 < N_; ++i) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
+    } catch (const std::exception& e) {
+      error_ = e.what();
+      return false;
+    }
+    evaluated_ = true;
+    return true;
+  }
+
+  void buildHessian() {
+    auto add = [&](int a, int b, int j, double v) {  // waypoints a, b; dof j
+      if (!interior(a) || !interior(b)) return;
+      int r = (a - 1) * n_ + j, c = (b - 1) * n_ + j;
+      if (r < c) std::swap(r, c);
+      hess_[{r, c}] += v;
+    };
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j) {
+        add(i, i, j, 2 * cv_[j]);
+        add(i + 1, i + 1, j, 2 * cv_[j]);
+        add(i, i + 1, j, -2 * cv_[j]);
+      }
+    const int offs[3] = {-1, 0, 1};
+    const double coef[3] = {1, -2, 1};
+    for (int i = 1; i + 1 < N_; ++i)
+      for (int j = 0; j < n_; ++j)
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b <= a; ++b)
+            add(i + offs[a], i + offs[b], j, 2 * ca_[j] * coef[a] * coef[b]);  // each pair once: lower triangle
+  }
+
+  const ClearanceModel& m_;
+  Path q_;
+  int n_, N_, K_;
+  Clock::time_point deadline_;
+  double margin_, feasible_margin_;
+  std::vector<double> cv_, ca_, t_;
+  std::vector<Eigen::VectorXd> D_;
+  std::vector<Eigen::MatrixXd> G_;
+  std::map<std::pair<int, int>, double> hess_;  // lower triangle
+  bool evaluated_ = false;
+  Ipopt::SolverReturn status_ = Ipopt::UNASSIGNED;
+  Path solution_, best_;
+  double best_f_ = std::numeric_limits<double>::infinity();
+  std::string error_;
+};
+
+const char* describe(Ipopt::SolverReturn s) {
+  switch (s) {
+    case Ipopt::SUCCESS: return "solved";
+    case Ipopt::MAXITER_EXCEEDED: return "maximum number of iterations reached";
+    case Ipopt::CPUTIME_EXCEEDED: return "time limit reached";
+    case Ipopt::STOP_AT_TINY_STEP: return "stopped at a tiny step";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "solved to an acceptable level";
+    case Ipopt::LOCAL_INFEASIBILITY: return "converged to a point of local infeasibility";
+    case Ipopt::USER_REQUESTED_STOP: return "stopped at the deadline";
+    case Ipopt::RESTORATION_FAILURE: return "restoration phase failed";
+    case Ipopt::DIVERGING_ITERATES: return "iterates diverging";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "error in the step computation";
+    case Ipopt::INVALID_NUMBER_DETECTED: return "invalid number in a function value";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "too few degrees of freedom";
+    default: return "failed";
+  }
+}
+
+// The warm start: segments at most max_segment long (W metric), then split where the certified
+// clearance of a segment is below twice the margin.
+Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o, const Eigen::VectorXd& W,
+             Clock::time_point deadline) {
+  Path even{path.front()};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Eigen::VectorXd d = path[i] - path[i - 1];
+    const int pieces = std::max(1, static_cast<int>(std::ceil(W.cwiseProduct(d).norm() / o.max_segment)));
+    for (int p = 1; p <= pieces; ++p) even.push_back(path[i - 1] + d * (static_cast<double>(p) / pieces));
+  }
+  struct Node {
+    Eigen::VectorXd q, d;
+  };
+  std::vector<Node> nodes;
+  for (const Eigen::VectorXd& q : even) nodes.push_back({q, cappedDistances(m, q, nullptr)});
+  Path out{nodes.front().q};
+  int budget = o.max_waypoints - static_cast<int>(nodes.size());
+  Node left = nodes.front();
+  // Depth-first halving of each segment, left to right.
+  for (std::size_t i = 1; i < nodes.size(); ++i) {
+    std::vector<std::pair<Node, int>> stack{{nodes[i], 0}};
+    while (!stack.empty()) {
+      auto [right, depth] = stack.back();
+      if (depth < o.max_splits && budget > 0 && Clock::now() < deadline &&
+          segmentBound(m, left.d, right.d, left.q, right.q) < 2 * o.margin_m) {
+        Eigen::VectorXd mid = 0.5 * (left.q + right.q);
+        Node mnode{mid, cappedDistances(m, mid, nullptr)};
+        stack.back().second = depth + 1;
+        stack.push_back({mnode, depth + 1});
+        --budget;
+        continue;
+      }
+      stack.pop_back();
+      out.push_back(right.q);
+      left = right;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* toString(SmoothingStatus s) {
+  switch (s) {
+    case SmoothingStatus::Smoothed: return "smoothed";
+    case SmoothingStatus::Shortcut: return "shortcut";
+    case SmoothingStatus::Original: return "original";
+  }
+  return "";
+}
+
+// ---- SceneClearance ----
+
+SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector<std::pair<BodyId, int>> attached)
+    : scene_(scene), robot_(robot), model_(scene.robotModel(robot)) {
+  // Radii from world AABBs, tightest with a planar base turned to theta = 0 (restored below).
+  const Eigen::VectorXd q0 = scene.robotConfiguration(robot);
+  const bool planar = model_.baseType() == BaseType::Planar;
+  Eigen::VectorXd q = q0;
+  if (planar) q[2] = 0.0;
+  scene.setRobotConfiguration(robot, q);
+  const std::vector<Isometry3d> X_WL = model_.forwardKinematics(q);
+  const Isometry3d X_WBase = planar ? poseFromPlanar(q[0], q[1], 0.0) : Isometry3d::Identity();
+  auto add = [&](BodyId b, int link) {
+    Moving mv;
+    mv.id = b;
+    mv.link = link;
+    const Aabb box = scene.bodyBounds(b);
+    mv.L = speedBound(model_, link, radiusAbout(box, X_WL[link], false), radiusAbout(box, X_WBase, true));
+    bodies_.push_back(mv);
+  };
+  for (BodyId b : scene.robotBodies(robot)) add(b, scene.linkOf(b));
+  for (const auto& [b, link] : attached) {
+    if (link < 0 || link >= static_cast<int>(model_.links().size()))
+      throw GeometryError("SceneClearance: attached body '" + scene.bodyName(b) + "' on a link that does not exist");
+    add(b, link);
+  }
+  scene.setRobotConfiguration(robot, q0);
+}
+
+void SceneClearance::setFloorBounds(const Vector2d& floor_min_m, const Vector2d& floor_max_m) {
+  has_floor_ = true;
+  floor_min_m_ = floor_min_m;
+  floor_max_m_ = floor_max_m;
+}
+
+int SceneClearance::numDofs() const { return model_.numDofs(); }
+const Eigen::VectorXd& SceneClearance::lowerLimits() const { return model_.lowerLimits(); }
+const Eigen::VectorXd& SceneClearance::upperLimits() const { return model_.upperLimits(); }
+
+int SceneClearance::linkOfBody(BodyId b) const {
+  for (const Moving& m : bodies_)
+    if (m.id == b) return m.link;
+  return -1;
+}
+
+Eigen::MatrixXd SceneClearance::pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const {
+  return model_.pointJacobian(q, link, p_W).bottomRows<3>();
+}
+
+void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const {
+  const int n = model_.numDofs();
+  scene_.setRobotConfiguration(robot_, q);
+  d.resize(numBodies());
+  if (G) G->setZero(numBodies(), n);
+  for (int k = 0; k < numBodies(); ++k) {
+    const Moving& mv = bodies_[k];
+    DistanceResult r = scene_.minDistance(mv.id);
+    d[k] = r.distance_m;
+    if (has_floor_) {
+      // The floor's edges count as obstacles: the gap of the body's bounds to them (as
+      // 1-Lipschitz in the body's point positions as a distance). Gradient by central differences.
+      const double gap = floorGap(mv.id);
+      if (gap < d[k]) {
+        d[k] = gap;
+        if (G) {
+          const double h = 1e-6;
+          for (int j = 0; j < n; ++j) {
+            Eigen::VectorXd qp = q, qm = q;
+            qp[j] += h;
+            qm[j] -= h;
+            scene_.setRobotConfiguration(robot_, qp);
+            const double gp = floorGap(mv.id);
+            scene_.setRobotConfiguration(robot_, qm);
+            (*G)(k, j) = (gp - floorGap(mv.id)) / (2 * h);
+          }
+          scene_.setRobotConfiguration(robot_, q);
+        }
+        continue;
+      }
+    }
+    if (!G || r.b < 0 || !std::isfinite(r.distance_m)) continue;
+    BodyId other = r.b;
+    Vector3d p_a = r.p_W_a, p_b = r.p_W_b;
+    if (r.a != mv.id) {
+      other = r.a;
+      std::swap(p_a, p_b);
+    }
+    // Moving body k along n increases the distance: n points from the other body to k when
+    // separated, the other way when penetrating (witnesses are then the deepest points).
+    Vector3d normal = p_a - p_b;
+    const double len = normal.norm();
+    if (len > 1e-9) {
+      normal /= len;
+      if (r.distance_m < 0) normal = -normal;
+      Eigen::RowVectorXd g = normal.transpose() * pointJacobian(q, mv.link, p_a);
+      const int other_link = linkOfBody(other);
+      if (other_link >= 0) g -= normal.transpose() * pointJacobian(q, other_link, p_b);
+      G->row(k) = g;
+    } else {
+      // Touching: no direction from the witnesses; central differences of this pair's distance.
+      const double h = 1e-5;
+      for (int j = 0; j < n; ++j) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        scene_.setRobotConfiguration(robot_, qp);
+        const double dp = scene_.distance(mv.id, other).distance_m;
+        scene_.setRobotConfiguration(robot_, qm);
+        const double dm = scene_.distance(mv.id, other).distance_m;
+        (*G)(k, j) = (dp - dm) / (2 * h);
+      }
+      scene_.setRobotConfiguration(robot_, q);
+    }
+  }
+}
+
+double SceneClearance::floorGap(BodyId b) const {
+  const Aabb box = scene_.bodyBounds(b);
+  return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(), floor_max_m_.x() - box.max_m.x(),
+                   floor_max_m_.y() - box.max_m.y()});
+}
+
+bool SceneClearance::collisionFree(const Eigen::VectorXd& q) const {
+  scene_.setRobotConfiguration(robot_, q);
+  for (const Moving& mv : bodies_) {
+    if (has_floor_) {
+      const Aabb box = scene_.bodyBounds(mv.id);
+      if (box.min_m.x() < floor_min_m_.x() || box.min_m.y() < floor_min_m_.y() || box.max_m.x() > floor_max_m_.x() ||
+          box.max_m.y() > floor_max_m_.y())
+        return false;
+    }
+    if (!scene_.findCollisions(mv.id).empty()) return false;
+  }
+  return true;
+}
+
+// ---- free functions ----
+
+double pathLength(const Path& path, const Eigen::VectorXd& weights) {
+  double s = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) s += weights.cwiseProduct(path[i] - path[i - 1]).norm();
+  return s;
+}
+
+Path unwrapPath(const Path& path, const std::vector<int>& angles) {
+  Path out = path;
+  for (std::size_t i = 1; i < out.size(); ++i)
+    for (int j : angles) out[i][j] = out[i - 1][j] + wrapAngle(path[i][j] - path[i - 1][j]);  // (-pi, pi], as replayed
+  return out;
+}
+
+int replayPath(const ClearanceModel& m, const Path& path, const Eigen::VectorXd& step) {
+  if (path.empty()) return -1;
+  if (!m.collisionFree(path.front())) return 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::VectorXd d = path[i + 1] - path[i];
+    const int pieces = std::max(1, static_cast<int>(std::ceil(d.cwiseQuotient(step).cwiseAbs().maxCoeff())));
+    for (int p = 1; p <= pieces; ++p)
+      if (!m.collisionFree(path[i] + d * (static_cast<double>(p) / pieces))) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+double certifiedClearance(const ClearanceModel& m, const Path& path) {
+  if (path.size() == 1) return cappedDistances(m, path.front(), nullptr).minCoeff();
+  double c = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) c = std::min(c, segmentClearance(m, path[i], path[i + 1]));
+  return c;
+}
+
+Path shortcutPath(const ClearanceModel& m, const Path& path, double margin_m, Clock::time_point deadline) {
+  if (path.size() <= 2) return path;
+  Path out{path.front()};
+  std::size_t i = 0;
+  while (i + 1 < path.size()) {
+    std::size_t next = i + 1;  // the original segment, if nothing longer is certified
+    for (std::size_t j = path.size() - 1; j > i + 1 && Clock::now() < deadline; --j)
+      if (segmentClearance(m, path[i], path[j], margin_m) >= margin_m) {
+        next = j;
+        break;
+      }
+    out.push_back(path[next]);
+    i = next;
+  }
+  return out;
+}
+
+SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
+                           Clock::time_point deadline) {
+  const Clock::time_point t0 = Clock::now();
+  const int n = model.numDofs();
+  if (input.empty()) throw GeometryError("smoothPath: empty path");
+  for (std::size_t i = 0; i < input.size(); ++i)
+    if (input[i].size() != n || !input[i].allFinite())
+      throw GeometryError("smoothPath: waypoint " + std::to_string(i) + " has " + std::to_string(input[i].size()) +
+                          " values (the robot has " + std::to_string(n) + " dofs) or is not finite");
+  if (!(o.margin_m >= 0) || !(o.max_segment > 0) || o.max_waypoints < 3 || o.max_iterations < 0)
+    throw GeometryError("smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3)");
+  const Eigen::VectorXd W = weightsFor(o, n);
+  const Eigen::VectorXd replay_step =
+      o.replay_step.size() == n ? o.replay_step : Eigen::VectorXd(Eigen::VectorXd::Constant(n, 0.005));
+
+  SmoothingResult r;
+  r.path = input;
+  r.length_before = pathLength(input, W);
+  auto finish = [&](SmoothingStatus status, Path path, std::string message,
+                    double clearance = std::numeric_limits<double>::quiet_NaN()) {
+    r.status = status;
+    r.path = std::move(path);
+    r.message = std::move(message);
+    r.length_after = pathLength(r.path, W);
+    r.min_clearance_m = std::isnan(clearance) ? certifiedClearance(model, r.path) : clearance;
+    r.time_s = secondsSince(t0);
+    return r;
+  };
+  if (Clock::now() >= deadline) return finish(SmoothingStatus::Original, input, "no time left to smooth");
+
+  Path warm;
+  warm.push_back(input.front());
+  for (std::size_t i = 1; i < input.size(); ++i)  // repeated waypoints would be a zero segment
+    if ((input[i] - warm.back()).cwiseAbs().maxCoeff() > 1e-12) warm.push_back(input[i]);
+  if (warm.size() == 1) return finish(SmoothingStatus::Smoothed, input, "");
+  // The planner's path shortcut first (every new segment certified at the margin): fewer corners
+  // for Ipopt to undo, and when the straight line itself is certified, nothing left to optimize.
+  if (o.shortcut_first) warm = shortcutPath(model, warm, o.margin_m, deadline);
+  if (o.shortcut_first && warm.size() == 2 && replayPath(model, warm, replay_step) < 0) {
+    r.converged = true;  // the straight line is the optimum of the objective
+    return finish(SmoothingStatus::Smoothed, warm, "");
+  }
+  warm = densify(model, warm, o, W, deadline);
+  r.waypoints = static_cast<int>(warm.size());
+
+  std::string why;
+  if (warm.size() >= 3) {
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, deadline);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetIntegerValue("max_iter", o.max_iterations);
+    app->Options()->SetNumericValue("tol", o.tolerance);
+    app->Options()->SetNumericValue("acceptable_tol", 10 * o.tolerance);
+    app->Options()->SetIntegerValue("acceptable_iter", 3);
+    app->Options()->SetNumericValue("constr_viol_tol", kConstraintTol);
+    app->Options()->SetNumericValue("acceptable_constr_viol_tol", kConstraintTol);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+    app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, std::min(remaining, 1e6)));
+    const Clock::time_point t_ipopt = Clock::now();
+    Ipopt::ApplicationReturnStatus status = app->Initialize();
+    if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(nlp);
+    r.ipopt_time_s = secondsSince(t_ipopt);
+    if (Ipopt::IsValid(app->Statistics())) r.ipopt_iterations = app->Statistics()->IterationCount();
+    r.converged = nlp->status() == Ipopt::SUCCESS || nlp->status() == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    const Path* candidate = r.converged ? &nlp->solution() : nullptr;
+    if (!r.converged) {
+      why = std::string("Ipopt: ") + describe(nlp->status());
+      if (!nlp->error().empty()) why += " (" + nlp->error() + ")";
+      // Not converged, but a feasible point better than the warm start was seen: use it.
+      if (!nlp->bestFeasible().empty()) candidate = &nlp->bestFeasible();
+    }
+    if (candidate) {
+      const Path& s = *candidate;
+      const double c = certifiedClearance(model, s);
+      if (!(c > 0.0)) {
+        why = "Ipopt's path is not certified collision-free (clearance bound " + std::to_string(c) + " m)";
+      } else if (const int bad = replayPath(model, s, replay_step); bad >= 0) {
+        why = "Ipopt's path collides in the replay (segment " + std::to_string(bad) + ")";
+      } else {
+        return finish(SmoothingStatus::Smoothed, s, r.converged ? "" : why + "; its best feasible iterate is used", c);
+      }
+    }
+  } else {
+    // One straight segment: nothing to optimize; it is the shortest path there is.
+    if (replayPath(model, warm, replay_step) < 0) return finish(SmoothingStatus::Smoothed, warm, "");
+    why = "the straight path collides in the replay";
+  }
+  if (o.shortcut_fallback && Clock::now() < deadline) {
+    Path s = shortcutPath(model, input, o.margin_m, deadline);
+    if (replayPath(model, s, replay_step) < 0) return finish(SmoothingStatus::Shortcut, s, why);
+    why += "; the shortcut path collides in the replay";
+  }
+  return finish(SmoothingStatus::Original, input, why);
+}
+
+}  // namespace weave::geometry

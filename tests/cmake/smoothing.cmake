@@ -1,0 +1,6 @@
+# Trajectory smoothing (Ipopt) and time parameterization.
+weave_add_test(smoothing_tests SOURCES geometry/smoothing_test.cpp DEPS weave_geometry)
+# weave solve --no-smooth against the default (smoothed) run.
+add_test(NAME cli.solve.no_smooth
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_no_smooth.sh $<TARGET_FILE:weave>
+                 ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n2.yaml)

@@ -1,0 +1,286 @@
+// Trajectory smoothing (Ipopt) and time parameterization. Scenes are built here from boxes whose
+// clearances are known by construction; every smoothed path is checked again independently of
+// the smoother: signed distances along it at 2 mm, the end points, and the limits of every timed
+// sample.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "weave/geometry/collision_scene.h"
+#include "weave/geometry/trajectory.h"
+
+namespace weave::geometry {
+namespace {
+
+Isometry3d at(double x, double y, double z) {
+  Isometry3d X = Isometry3d::Identity();
+  X.translation() = Vector3d(x, y, z);
+  return X;
+}
+
+Eigen::VectorXd xyt(double x, double y, double t) { return Eigen::Vector3d(x, y, t); }
+
+// Adds a static box spanning [x0, x1] x [y0, y1] x [0, 1].
+void addBox(CollisionScene& scene, const std::string& name, double x0, double x1, double y0, double y1) {
+  scene.addBody(name, BodyKind::Static, {Geometry{Box{{x1 - x0, y1 - y0, 1.0}}, Isometry3d::Identity()}},
+                at(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5));
+}
+
+// A disk robot of radius 0.2 m (or a 0.4 x 0.3 m box) on a planar base.
+RobotModel diskRobot() { return RobotModel::planarFootprint("bot", Footprint{0.2, {}}, 0.5); }
+RobotModel boxRobot() {
+  return RobotModel::planarFootprint("bot", Footprint{0.0, {{-0.2, -0.15}, {0.2, -0.15}, {0.2, 0.15}, {-0.2, 0.15}}},
+                                     0.5);
+}
+
+// Smallest signed distance of the moving bodies along the path, sampled every 2 mm (and 0.005
+// rad), measured directly with the scene.
+double sampledClearance(CollisionScene& scene, RobotId robot, const std::vector<BodyId>& bodies, const Path& path) {
+  double c = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::VectorXd d = path[i + 1] - path[i];
+    const int n = std::max(1, static_cast<int>(std::ceil(std::max(d.head<2>().norm() / 0.002, std::abs(d[2]) / 0.005))));
+    for (int k = 0; k <= n; ++k) {
+      scene.setRobotConfiguration(robot, path[i] + d * (static_cast<double>(k) / n));
+      for (BodyId b : bodies) c = std::min(c, scene.minDistance(b).distance_m);
+    }
+  }
+  return c;
+}
+
+double xyLength(const Path& p) {
+  double s = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) s += (p[i].head<2>() - p[i - 1].head<2>()).norm();
+  return s;
+}
+
+SmoothingOptions planarOptions() {
+  SmoothingOptions o;
+  o.dof_weights = Eigen::Vector3d(1, 1, 0.2);
+  o.replay_step = Eigen::Vector3d(0.005, 0.005, 0.02);
+  return o;
+}
+
+// A passage 0.46 m wide (3 cm on each side of the disk) in a wall at x = 1 .. 1.2.
+struct Passage {
+  CollisionScene scene;
+  RobotModel model = diskRobot();
+  RobotId robot;
+  Passage() {
+    addBox(scene, "wall_low", 1.0, 1.2, -2.0, -0.23);
+    addBox(scene, "wall_high", 1.0, 1.2, 0.23, 2.0);
+    robot = scene.addRobot(model);
+  }
+};
+
+TEST(Smoothing, NarrowPassageKeepsItsClearance) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  // A jagged path through the passage, at least 1.5 cm from the walls where it passes them.
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  ASSERT_GT(sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), path), 0.015);
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.01;
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_GT(r.ipopt_iterations, 0);
+  ASSERT_GE(r.path.size(), 2u);
+  EXPECT_TRUE(r.path.front().isApprox(path.front(), 1e-12));
+  EXPECT_TRUE(r.path.back().isApprox(path.back(), 1e-12));
+  // The margin holds along the whole path, measured here, not by the smoother.
+  const double c = sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), r.path);
+  EXPECT_GE(c, o.margin_m - 1e-4);
+  EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-4);
+  EXPECT_LE(r.min_clearance_m, c + 1e-9);  // certified is a lower bound of the sampled one
+  // And it is smoother: shorter than the jagged path.
+  EXPECT_LT(xyLength(r.path), 0.85 * xyLength(path));
+  // The passage is only 6 cm wider than the robot: it must pass through it, near y = 0.
+  for (std::size_t i = 1; i < r.path.size(); ++i)
+    if ((r.path[i - 1].x() - 1.1) * (r.path[i].x() - 1.1) <= 0) {
+      EXPECT_LT(std::abs(r.path[i].y()), 0.04);
+    }
+}
+
+TEST(Smoothing, FreeStraightLineBecomesNearlyStraight) {
+  CollisionScene scene;
+  addBox(scene, "far_block", 1.0, 1.5, 2.0, 2.5);  // 1.7 m from the straight line
+  const RobotModel model = boxRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  const Path path = {xyt(0, 0, 0), xyt(0.4, 0.35, 0.6), xyt(0.8, -0.3, -0.5), xyt(1.2, 0.3, 0.4),
+                     xyt(1.6, -0.35, 0.2), xyt(2.0, 0, 0)};
+  const SmoothingResult r = smoothPath(clearance, path, planarOptions());
+  ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  const double straight = 2.0;
+  EXPECT_LE(xyLength(r.path), 1.02 * straight);
+  for (const Eigen::VectorXd& q : r.path) {
+    EXPECT_LT(std::abs(q.y()), 0.02);
+    EXPECT_LT(std::abs(q.z()), 0.05);
+  }
+  EXPECT_LT(r.length_after, r.length_before);
+}
+
+TEST(Smoothing, CarriedBodyKeepsItsClearance) {
+  // A robot carrying a long bar in front of it through the passage: the bar is what is tight.
+  Passage p;
+  const BodyId bar = p.scene.addBody("bar", BodyKind::Movable, {Geometry{Box{{0.1, 0.38, 0.05}}, Isometry3d::Identity()}},
+                                     at(0.2 + 0.3, -0.6, 0.3));
+  p.scene.setRobotConfiguration(p.robot, xyt(0.2, -0.6, 0));
+  p.scene.attach(bar, p.robot, 0);
+  for (BodyId b : p.scene.robotBodies(p.robot)) p.scene.allowCollision(bar, b);
+  SceneClearance clearance(p.scene, p.robot, {{bar, 0}});
+  ASSERT_EQ(clearance.numBodies(), 2);
+  // theta = 0 through the passage keeps the bar (0.38 m wide) inside the 0.46 m gap.
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.45, -0.1, 0.15), xyt(0.6, 0.0, 0), xyt(1.5, 0.0, 0), xyt(2.0, 0.5, 0)};
+  std::vector<BodyId> bodies = p.scene.robotBodies(p.robot);
+  bodies.push_back(bar);
+  ASSERT_GT(sampledClearance(p.scene, p.robot, bodies, path), 0.01);
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.005;
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  // Ipopt does not always converge here (box-box distances switch faces as the bar turns: known
+  // limit, see the report); whatever is returned keeps the margin and is no worse than the input.
+  EXPECT_NE(r.status, SmoothingStatus::Original) << r.message;
+  EXPECT_GE(sampledClearance(p.scene, p.robot, bodies, r.path), o.margin_m - 1e-4);
+  EXPECT_LE(r.length_after, r.length_before + 1e-9);
+}
+
+TEST(Smoothing, IpoptFailureFallsBackToShortcutThenOriginal) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  SmoothingOptions o = planarOptions();
+  o.max_iterations = 0;  // Ipopt stops at its starting point: a failure, and nothing better seen
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Shortcut);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("Ipopt: maximum number of iterations"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.path.front().isApprox(path.front(), 1e-12));
+  EXPECT_TRUE(r.path.back().isApprox(path.back(), 1e-12));
+  EXPECT_LT(r.path.size(), path.size());
+  EXPECT_LT(xyLength(r.path), xyLength(path));
+  EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-9);  // shortcuts are certified at the margin
+  EXPECT_GT(sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), r.path), 0.0);
+
+  // A margin wider than the passage: no solution exists; without shortcutting the input stays.
+  o.max_iterations = 20;
+  o.max_waypoints = 60;
+  o.margin_m = 0.05;
+  o.shortcut_fallback = false;
+  const SmoothingResult q = smoothPath(clearance, path, o);
+  EXPECT_EQ(q.status, SmoothingStatus::Original);
+  EXPECT_NE(q.message.find("Ipopt"), std::string::npos) << q.message;
+  ASSERT_EQ(q.path.size(), path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) EXPECT_EQ(q.path[i], path[i]);
+
+  // The deadline already passed: the input, unchanged, and said so.
+  const SmoothingResult late = smoothPath(clearance, path, planarOptions(), Clock::now());
+  EXPECT_EQ(late.status, SmoothingStatus::Original);
+  EXPECT_NE(late.message.find("time"), std::string::npos);
+}
+
+TEST(Smoothing, BadInputIsAnError) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  EXPECT_THROW(smoothPath(clearance, {}, planarOptions()), GeometryError);
+  EXPECT_THROW(smoothPath(clearance, {Eigen::Vector2d(0, 0)}, planarOptions()), GeometryError);
+  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, NAN)}, planarOptions()), GeometryError);
+}
+
+TEST(SceneClearance, GradientsMatchFiniteDifferences) {
+  CollisionScene scene;
+  addBox(scene, "wall", 1.0, 1.2, -1.0, 1.0);
+  const RobotModel model = boxRobot();
+  const RobotId robot = scene.addRobot(model);
+  const BodyId bar = scene.addBody("bar", BodyKind::Movable, {Geometry{Box{{0.1, 0.3, 0.05}}, Isometry3d::Identity()}},
+                                   at(0.35, 0.0, 0.3));
+  scene.setRobotConfiguration(robot, xyt(0, 0, 0));
+  scene.attach(bar, robot, 0);
+  for (BodyId b : scene.robotBodies(robot)) scene.allowCollision(bar, b);
+  SceneClearance clearance(scene, robot, {{bar, 0}});
+  // Separated (bar 0.15 m from the wall, at an angle) and penetrating (the bar 2 cm into it).
+  for (const Eigen::VectorXd& q : {xyt(0.45, 0.1, 0.3), xyt(0.62, -0.05, 0.2)}) {
+    Eigen::VectorXd d;
+    Eigen::MatrixXd G;
+    clearance.distances(q, d, &G);
+    for (int j = 0; j < 3; ++j) {
+      const double h = 1e-6;
+      Eigen::VectorXd qp = q, qm = q, dp, dm;
+      qp[j] += h;
+      qm[j] -= h;
+      clearance.distances(qp, dp, nullptr);
+      clearance.distances(qm, dm, nullptr);
+      for (int k = 0; k < 2; ++k) EXPECT_NEAR(G(k, j), (dp[k] - dm[k]) / (2 * h), 1e-4) << "q " << q.transpose() << " body " << k << " dof " << j;
+    }
+  }
+  // Speed bounds: the box robot's corners are 0.25 m from its axis; the bar reaches 0.4 + 0.15.
+  EXPECT_NEAR(clearance.pointSpeedBound(0)[2], 0.25, 0.06);
+  EXPECT_GE(clearance.pointSpeedBound(1)[2], std::hypot(0.4, 0.15) - 1e-9);
+  EXPECT_EQ(clearance.pointSpeedBound(0)[0], 1.0);
+}
+
+TEST(TimeParameterization, LimitsHoldAtEverySample) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.4, 1.0), Eigen::Vector3d(1.0, 0.8, 2.0)};
+  for (int trial = 0; trial < 30; ++trial) {
+    Path path{xyt(0, 0, 0)};
+    for (int i = 0; i < 2 + trial % 7; ++i) path.push_back(path.back() + xyt(u(rng), u(rng), 2 * u(rng)));
+    const Trajectory t = timeParameterize(path, limits, 0.02);
+    EXPECT_EQ(checkTrajectory(t, limits), "") << "trial " << trial;
+    const TrajectoryStats s = trajectoryStats(t);
+    EXPECT_TRUE((s.max_velocity.array() <= limits.max_velocity.array() * (1 + 1e-9)).all());
+    EXPECT_TRUE((s.max_acceleration.array() <= limits.max_acceleration.array() * (1 + 1e-9)).all());
+    EXPECT_TRUE(t.q.front().isApprox(path.front()));
+    EXPECT_TRUE(t.q.back().isApprox(path.back()));
+    // Every waypoint is a sample: the timed motion follows the same polyline.
+    std::size_t k = 0;
+    for (const Eigen::VectorXd& w : path) {
+      while (k < t.q.size() && !t.q[k].isApprox(w, 1e-9)) ++k;
+      EXPECT_LT(k, t.q.size()) << "waypoint not sampled, trial " << trial;
+    }
+  }
+}
+
+TEST(TimeParameterization, StraightLineIsNearTimeOptimal) {
+  // 1 m at 0.5 m/s and 1 m/s^2: the continuous optimum (trapezoid) takes 1/0.5 + 0.5/1 = 2.5 s.
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.5, 1.0), Eigen::Vector3d(1.0, 1.0, 2.0)};
+  const Trajectory t = timeParameterize({xyt(0, 0, 0), xyt(1, 0, 0)}, limits, 0.01);
+  EXPECT_EQ(checkTrajectory(t, limits), "");
+  EXPECT_GE(t.duration_s(), 2.5 - 0.02);
+  EXPECT_LE(t.duration_s(), 2.5 * 1.1);
+  const TrajectoryStats s = trajectoryStats(t);
+  EXPECT_NEAR(s.max_velocity[0], 0.5, 0.01);
+  EXPECT_GT(s.max_jerk, 0.0);
+  // A single configuration is a trajectory of one sample.
+  const Trajectory still = timeParameterize({xyt(1, 2, 3), xyt(1, 2, 3)}, limits);
+  ASSERT_EQ(still.q.size(), 1u);
+  EXPECT_EQ(still.duration_s(), 0.0);
+  EXPECT_EQ(checkTrajectory(still, limits), "");
+}
+
+TEST(TimeParameterization, CheckerNamesViolations) {
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.5, 1.0), Eigen::Vector3d(1.0, 1.0, 2.0)};
+  Trajectory t = timeParameterize({xyt(0, 0, 0), xyt(1, 0, 0)}, limits, 0.05);
+  Trajectory fast = t;
+  for (double& x : fast.t_s) x *= 0.5;
+  EXPECT_NE(checkTrajectory(fast, limits).find("velocity"), std::string::npos);
+  Trajectory back = t;
+  back.t_s[2] = back.t_s[1];
+  EXPECT_NE(checkTrajectory(back, limits).find("does not increase"), std::string::npos);
+  EXPECT_THROW(timeParameterize({xyt(0, 0, 0), xyt(1, 0, 0)}, TimingLimits{Eigen::Vector3d(0.5, 0, 1), Eigen::Vector3d(1, 1, 1)}),
+               GeometryError);
+}
+
+TEST(UnwrapPath, ContinuousJointsTakeTheShorterArc) {
+  const Path p = unwrapPath({xyt(0, 0, 3.0), xyt(10, 0, -3.0), xyt(10, 0, 3.0)}, {2});
+  EXPECT_NEAR(p[1][2], 2 * M_PI - 3.0, 1e-12);
+  EXPECT_NEAR(p[2][2], 3.0, 1e-12);
+  EXPECT_EQ(p[1][0], 10.0);  // translations untouched
+}
+
+}  // namespace
+}  // namespace weave::geometry
