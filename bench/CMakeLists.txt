@@ -1,6 +1,9 @@
 # Benchmarks: speed is measured here, never asserted in tests. Results: bench/RESULTS.md.
 add_executable(tidyup_bench tidyup_bench.cpp)
 target_link_libraries(tidyup_bench PRIVATE weave_solver)
+# Reachability queries: exact free space (CGAL) against OMPL on the same motions.
+add_executable(free_space_bench free_space_bench.cpp)
+target_link_libraries(free_space_bench PRIVATE weave_placement_graph weave_problem)
 # Smoothing (Ipopt) and timing of plan motions.
 add_executable(smoothing_bench smoothing_bench.cpp)
 target_link_libraries(smoothing_bench PRIVATE weave_solver)

@@ -5,6 +5,9 @@
 //   build/bench/tidyup_bench [--min-n 1] [--max-n 20] [--seeds 5] [--time-limit 60]
 //                            [--variants default,nocount] [--problems a.yaml,b.yaml]
 // With --problems, the given problem files are solved instead of the generated world.
+// A variant is a name made of switches: "nocount" (no counting bounds), "nofs" (no exact free
+// space: every motion goes to OMPL), "random" (uniform intermediate placements instead of
+// foresighted ones); "default" has none, e.g. --variants default,nofs,random.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -28,7 +31,7 @@ double median(std::vector<double> v) {
 }
 
 struct Row {
-  std::vector<double> total, smt, mp, actions, steps, learned, candidates;
+  std::vector<double> total, smt, mp, actions, steps, learned, candidates, planner_calls, cost;
   int solved = 0, runs = 0;
 };
 
@@ -54,8 +57,8 @@ int main(int argc, char** argv) {
   }
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "weave_tidyup_bench";
   std::filesystem::create_directories(dir);
-  std::printf("| variant | problem | solved | total s | SMT s | motion s | steps | actions | learned | candidates |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| variant | problem | solved | total s | SMT s | motion s | steps | actions | learned | candidates | OMPL calls | plan cost |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream vs(variants);
   std::vector<std::string> names;
   for (std::string v; std::getline(vs, v, ',');) names.push_back(v);
@@ -80,8 +83,18 @@ int main(int argc, char** argv) {
         options.seed = static_cast<std::uint32_t>(seed);
         options.time_limit_s = time_limit;
         options.max_horizon = 3 * n + 4;
-        options.encoder.counting_bounds = variant != "nocount";
-        const weave::SolveResult r = weave::solve(problem, options);
+        auto has = [&](const char* sw) { return variant.find(sw) != std::string::npos; };
+        options.encoder.counting_bounds = !has("nocount");
+        options.graph.free_space = !has("nofs");
+        options.graph.foresighted_placement = !has("random");
+        weave::SolveResult r;
+        try {
+          r = weave::solve(problem, options);
+        } catch (const std::exception& e) {  // an internal error is a failed run, not the end of the benchmark
+          std::cerr << label << " " << variant << " seed " << seed << ": internal error: " << e.what() << "\n";
+          ++row.runs;
+          continue;
+        }
         const weave::PlanStatistics& s = r.plan.stats;
         ++row.runs;
         row.total.push_back(s.total_time_s);
@@ -89,15 +102,18 @@ int main(int argc, char** argv) {
         row.mp.push_back(s.motion_time_s);
         row.learned.push_back(s.learned_constraints);
         row.candidates.push_back(s.candidates);
+        row.planner_calls.push_back(s.motion_planner_calls);
         if (r.status == weave::SolveStatus::PlanFound) {
           ++row.solved;
           row.steps.push_back(s.horizon);
           row.actions.push_back(static_cast<double>(r.plan.actions.size()));
+          row.cost.push_back(r.plan.cost);
         }
       }
-      std::printf("| %s | %s | %d/%d | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | %.0f |\n", variant.c_str(), label.c_str(),
-                  row.solved, row.runs, median(row.total), median(row.smt), median(row.mp), median(row.steps),
-                  median(row.actions), median(row.learned), median(row.candidates));
+      std::printf("| %s | %s | %d/%d | %.3f | %.3f | %.3f | %.0f | %.0f | %.0f | %.0f | %.0f | %.2f |\n", variant.c_str(),
+                  label.c_str(), row.solved, row.runs, median(row.total), median(row.smt), median(row.mp),
+                  median(row.steps), median(row.actions), median(row.learned), median(row.candidates),
+                  median(row.planner_calls), median(row.cost));
       std::fflush(stdout);
     }
   }

@@ -22,6 +22,8 @@ find_package(NLopt 2.7 REQUIRED CONFIG
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 # Ipopt 3.11 has only pkg-config (which also adds -DHAVE_CSTDDEF).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# CGAL is header-only and expensive to compile: only in geometry/src/free_space*.cpp.
+find_package(CGAL REQUIRED)
 
 if(WEAVE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -16,6 +16,15 @@ weave_add_library(weave_geometry
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl NLopt::nlopt_cxx PkgConfig::IPOPT)
 
+# Exact planar free space (CGAL), in a library of its own: CGAL's translation units are slow to
+# compile and need -frounding-math, which stays inside this target.
+weave_add_library(weave_free_space
+  SOURCES
+    src/free_space.cpp
+    src/free_space_shapes.cpp
+  PUBLIC_DEPS weave_geometry
+  PRIVATE_DEPS CGAL::CGAL)
+
 # The problem description (world, objects, robots, goals), its loader and validation.
 weave_add_library(weave_problem
   SOURCES

@@ -2,6 +2,7 @@
 weave_add_library(weave_solver
   SOURCES
     src/solver.cpp
+    src/free_space_oracle.cpp
     src/refinement_loop.cpp
     src/plan_io.cpp
     src/validate.cpp

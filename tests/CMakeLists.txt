@@ -96,6 +96,7 @@ add_test(NAME cli.validate.tampered COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expe
          ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n2.yaml)
 
 # Tests of each area in a file of its own.
+include(cmake/free_space.cmake)
 include(cmake/smoothing.cmake)
 include(cmake/manipulation.cmake)
 include(cmake/pddl.cmake)

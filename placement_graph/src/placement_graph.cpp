@@ -33,6 +33,21 @@ Extents extentsOf(const geometry::Shape& shape) {
   return e;
 }
 
+template <class F>
+void forCells(const TrafficMap& t, const Vector2d& p, double radius_m, F f) {
+  const int i0 = std::max(0, static_cast<int>(std::floor((p.x() - radius_m - t.origin_m.x()) / t.cell_m)));
+  const int i1 = std::min(t.nx - 1, static_cast<int>(std::floor((p.x() + radius_m - t.origin_m.x()) / t.cell_m)));
+  const int j0 = std::max(0, static_cast<int>(std::floor((p.y() - radius_m - t.origin_m.y()) / t.cell_m)));
+  const int j1 = std::min(t.ny - 1, static_cast<int>(std::floor((p.y() + radius_m - t.origin_m.y()) / t.cell_m)));
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      // The cell counts when it comes within radius_m of p.
+      const Vector2d lo = t.origin_m + t.cell_m * Vector2d(i, j);
+      const Vector2d nearest = p.cwiseMax(lo).cwiseMin(lo + Vector2d::Constant(t.cell_m));
+      if ((nearest - p).norm() <= radius_m) f(j * t.nx + i);
+    }
+}
+
 class Builder {
  public:
   Builder(const Problem& problem, const PlacementGraphOptions& options, geometry::Clock::time_point deadline)
@@ -63,6 +78,25 @@ class Builder {
     g.planner = std::make_unique<geometry::PlanarMotionPlanner>(world, problem_.floor_min_m, problem_.floor_max_m,
                                                                  footprint_, height_m, options_.planner);
     planner_ = g.planner.get();
+    robot_height_m_ = height_m;
+    if (options_.free_space) {
+      std::vector<geometry::RoundedPolygon> obstacles;
+      for (const auto& [geometries, X_WB] : world)
+        for (const geometry::Geometry& geo : geometries) {
+          const auto parts = floorParts(geo.shape, X_WB * geo.X_BG);
+          obstacles.insert(obstacles.end(), parts.begin(), parts.end());
+        }
+      geometry::FreeSpaceOptions fs_options = options_.free_space_options;
+      fs_options.min_component_area_m2 = options_.split_min_area_m2;
+      g.free_space = std::make_unique<geometry::FreeSpace>(problem_.floor_min_m, problem_.floor_max_m, obstacles,
+                                                           geometry::robotParts(footprint_), geometry::FreeSpaceBound::Inner,
+                                                           fs_options);
+      free_space_ = g.free_space.get();
+      for (const Object& o : problem_.objects)
+        initial_movables_.push_back(free_space_->addMovable(o.name + "@initial", floorParts(o.shape, o.X_WO_initial)));
+    }
+    if (options_.foresighted_placement) computeTraffic(g);
+    if (g.timed_out) return g;
     // Objects against the static world and each other (plain collision with the loader's
     // contact tolerance, as the validator checks them).
     static_scene_ = buildScene(problem_);
@@ -84,6 +118,63 @@ class Builder {
   }
 
  private:
+  // The floor projection (inner bound) of a shape the robot's prism can touch: none above it.
+  std::vector<geometry::RoundedPolygon> floorParts(const geometry::Shape& shape, const Isometry3d& X_WG) const {
+    if (geometry::boundsOf(shape, X_WG).min_m.z() >= robot_height_m_) return {};
+    return geometry::floorProjection(shape, X_WG, geometry::FreeSpaceBound::Inner);
+  }
+
+  // Traffic: paths planned in the static world between sampled free poses; every cell the
+  // footprint sweeps counts once per path.
+  void computeTraffic(PlacementGraph& g) {
+    bool needed = false;
+    for (const Goal& goal : problem_.goals) needed = needed || goal.kind == GoalKind::ObjectIn;
+    if (!needed || options_.traffic_paths <= 0) return;
+    TrafficMap& t = g.traffic;
+    t.origin_m = problem_.floor_min_m;
+    t.cell_m = options_.traffic_cell_m;
+    const Vector2d size = problem_.floor_max_m - problem_.floor_min_m;
+    t.nx = std::max(1, static_cast<int>(std::ceil(size.x() / t.cell_m)));
+    t.ny = std::max(1, static_cast<int>(std::ceil(size.y() / t.cell_m)));
+    std::vector<int> counts(static_cast<std::size_t>(t.nx) * t.ny, 0);
+    std::mt19937 rng(options_.seed * 7919u + 17u);  // its own stream: other sampling is unchanged
+    std::uniform_real_distribution<double> ux(problem_.floor_min_m.x(), problem_.floor_max_m.x());
+    std::uniform_real_distribution<double> uy(problem_.floor_min_m.y(), problem_.floor_max_m.y());
+    std::uniform_real_distribution<double> ut(-M_PI, M_PI);
+    auto sample = [&]() -> std::optional<PlanarConfig> {
+      for (int i = 0; i < 200; ++i) {
+        const PlanarConfig q(ux(rng), uy(rng), ut(rng));
+        if (planner_->isValid(q, {}, std::nullopt)) return q;
+      }
+      return std::nullopt;
+    };
+    for (int i = 0; i < options_.traffic_paths; ++i) {
+      const auto a = sample(), b = sample();
+      if (!a || !b) break;
+      geometry::PlanarQuery query;
+      query.start = *a;
+      query.goal = *b;
+      const geometry::PlanarResult r = planner_->plan(query, deadline_);
+      if (r.status == geometry::PlanarStatus::Timeout) {
+        g.timed_out = true;
+        return;
+      }
+      if (r.status != geometry::PlanarStatus::Found) continue;
+      std::set<int> crossed;
+      for (std::size_t k = 0; k + 1 < r.path.size(); ++k) {
+        const int n = std::max(1, static_cast<int>(std::ceil((r.path[k + 1] - r.path[k]).head<2>().norm() / (t.cell_m / 2))));
+        for (int j = 0; j <= n; ++j) {
+          const Vector2d p = geometry::interpolate(r.path[k], r.path[k + 1], double(j) / n).head<2>();
+          forCells(t, p, robot_radius_m_, [&](int cell) { crossed.insert(cell); });
+        }
+      }
+      for (int cell : crossed) ++counts[cell];
+      ++t.paths;
+    }
+    t.traffic.assign(counts.size(), 0.0);
+    for (std::size_t i = 0; i < counts.size(); ++i) t.traffic[i] = t.paths > 0 ? double(counts[i]) / t.paths : 0.0;
+  }
+
   static double frontExtent(const geometry::Footprint& f) {
     if (f.isDisk()) return f.radius_m;
     double m = 0;
@@ -151,6 +242,13 @@ class Builder {
     og.placement_body.push_back(planner_->addPlacementBody(
         problem_.objects[object].name + "@p" + std::to_string(p), {{problem_.objects[object].shape, Isometry3d::Identity()}}, X_WO));
     const Extents e = extentsOf(problem_.objects[object].shape);
+    if (free_space_)
+      og.free_space_body.push_back(free_space_->addMovable(problem_.objects[object].name + "@p" + std::to_string(p),
+                                                           floorParts(problem_.objects[object].shape, X_WO)));
+    const double traffic = g.traffic.empty() ? 0.0 : g.traffic.costAt(X_WO.translation().head<2>(), e.radius_xy);
+    og.placement_traffic.push_back(traffic);
+    // Putting an object down where paths run costs later motions: intermediates pay for it.
+    const double access_cost = 1.0 + (label == "intermediate" ? options_.traffic_weight_m * traffic : 0.0);
     // Clutter without a goal is only ever pushed aside, never grasped.
     const bool graspable = !problem_.objects[object].clutter || !g.task.objects[object].goal_placements.empty() ||
                            hasGoal(problem_.objects[object].name);
@@ -158,7 +256,7 @@ class Builder {
       const int grasp = og.symmetric ? 0 : k;
       if (const auto q = accessConfig(e, X_WO, k, g.carried(object, grasp))) {
         const int c = addConfig(g, *q, "access " + problem_.objects[object].name + "@p" + std::to_string(p) + " side" + std::to_string(k));
-        g.task.accesses.push_back(Access{object, p, grasp, c, 1.0});
+        g.task.accesses.push_back(Access{object, p, grasp, c, access_cost});
       }
     }
     g.task.objects[object].num_placements = p + 1;
@@ -262,6 +360,10 @@ class Builder {
   }
 
   void addIntermediates(PlacementGraph& g, int o, const Extents& e) {
+    if (options_.foresighted_placement && !g.traffic.empty()) {
+      addForesightedIntermediates(g, o, e);
+      return;
+    }
     std::uniform_real_distribution<double> ux(problem_.floor_min_m.x() + e.radius_xy, problem_.floor_max_m.x() - e.radius_xy);
     std::uniform_real_distribution<double> uy(problem_.floor_min_m.y() + e.radius_xy, problem_.floor_max_m.y() - e.radius_xy);
     std::uniform_int_distribution<int> uyaw(0, 7);
@@ -282,6 +384,62 @@ class Builder {
       int accesses = 0;
       for (int k = 0; k < 4; ++k) accesses += accessConfig(e, X, k, g.carried(o, g.objects[o].symmetric ? 0 : k)) ? 1 : 0;
       if (accesses == 0) continue;
+      addPlacement(g, o, X, "intermediate", -1);
+      ++added;
+    }
+  }
+
+  // Section VII of Kaiser et al.: candidates sampled as above; dropped when they split a component
+  // of free space or lie in another component than the object (both with every other object where
+  // it starts: from there it could not be carried to them); the lowest traffic kept, nearer ones
+  // first among equals (the paper samples near the robot).
+  void addForesightedIntermediates(PlacementGraph& g, int o, const Extents& e) {
+    std::uniform_real_distribution<double> ux(problem_.floor_min_m.x() + e.radius_xy, problem_.floor_max_m.x() - e.radius_xy);
+    std::uniform_real_distribution<double> uy(problem_.floor_min_m.y() + e.radius_xy, problem_.floor_max_m.y() - e.radius_xy);
+    std::uniform_int_distribution<int> uyaw(0, 7);
+    std::vector<int> others;
+    for (std::size_t k = 0; k < initial_movables_.size(); ++k)
+      if (static_cast<int>(k) != o) others.push_back(initial_movables_[k]);
+    std::set<int> home;  // components of the object's own accesses
+    if (free_space_)
+      for (const Access& a : g.task.accesses)
+        if (a.object == o && a.placement == 0) home.insert(free_space_->component(g.configs[a.config].q, others));
+    const Vector2d p0 = problem_.objects[o].X_WO_initial.translation().head<2>();
+    std::vector<std::tuple<double, int, Isometry3d>> candidates;  // score, order, pose
+    for (int attempt = 0; attempt < 400 && static_cast<int>(candidates.size()) < options_.intermediate_candidates; ++attempt) {
+      const double x = ux(rng_), y = uy(rng_), yaw = uyaw(rng_) * M_PI / 4;
+      const Isometry3d X = geometry::poseFromXyzRpy({x, y, -e.bottom_z}, {0, 0, yaw});
+      if (!objectPoseValid(o, X)) continue;
+      bool clear = true;
+      for (std::size_t other = 0; other < problem_.objects.size(); ++other) {
+        if (static_cast<int>(other) == o) continue;
+        const double r = extentsOf(problem_.objects[other].shape).radius_xy;
+        if ((problem_.objects[other].X_WO_initial.translation().head<2>() - X.translation().head<2>()).norm() < r + e.radius_xy)
+          clear = false;
+      }
+      if (!clear) continue;
+      int accesses = 0;
+      bool at_home = home.empty();
+      for (int k = 0; k < 4; ++k)
+        if (const auto q = accessConfig(e, X, k, g.carried(o, g.objects[o].symmetric ? 0 : k))) {
+          ++accesses;
+          at_home = at_home || home.count(free_space_->component(*q, others)) > 0;
+        }
+      if (accesses == 0 || !at_home) continue;
+      const double score = g.traffic.costAt(X.translation().head<2>(), e.radius_xy) +
+                           options_.intermediate_distance_weight * (X.translation().head<2>() - p0).norm();
+      candidates.emplace_back(score, static_cast<int>(candidates.size()), X);
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const auto& a, const auto& b) { return std::tie(std::get<0>(a), std::get<1>(a)) < std::tie(std::get<0>(b), std::get<1>(b)); });
+    // The split test is the expensive one: only as far down the ranking as needed.
+    int added = 0;
+    for (std::size_t i = 0; i < candidates.size() && added < options_.intermediate_per_object; ++i) {
+      const Isometry3d& X = std::get<2>(candidates[i]);
+      if (free_space_) {
+        const int m = free_space_->addMovable(problem_.objects[o].name + "@candidate", floorParts(problem_.objects[o].shape, X));
+        if (free_space_->splits(m, others)) continue;
+      }
       addPlacement(g, o, X, "intermediate", -1);
       ++added;
     }
@@ -368,6 +526,14 @@ class Builder {
       bool ok = false;
       for (std::size_t i = 0; i < std::min<std::size_t>(3, near.size()) && !ok; ++i)
         ok = planner_->isMotionValid(g.configs[near[i]].q, q, {}, std::nullopt);
+      if (!ok && free_space_) {
+        // Not connected in the inner free space of the static world: proven unreachable.
+        const geometry::Connectivity c = free_space_->connectivity(q0, q, {});
+        if (c == geometry::Connectivity::Disconnected || c == geometry::Connectivity::GoalBlocked) {
+          ++g.configs_pruned_by_free_space;
+          continue;
+        }
+      }
       if (!ok) {
         geometry::PlanarQuery query;
         query.start = q0;
@@ -571,6 +737,7 @@ class Builder {
     Isometry3d X0, X1;
   };
 
+
   const Problem& problem_;
   PlacementGraphOptions options_;
   std::mt19937 rng_;
@@ -578,6 +745,9 @@ class Builder {
   geometry::Footprint footprint_;
   double front_m_ = 0, robot_radius_m_ = 0;
   geometry::PlanarMotionPlanner* planner_ = nullptr;
+  geometry::FreeSpace* free_space_ = nullptr;
+  std::vector<int> initial_movables_;  // free-space movables of the objects where they start
+  double robot_height_m_ = 0;
   ProblemScene static_scene_;
   std::map<std::tuple<long, long, long>, int> config_index_;
   std::vector<Sweep> push_sweeps_;
@@ -586,6 +756,12 @@ class Builder {
 };
 
 }  // namespace
+
+double TrafficMap::costAt(const Vector2d& p_m, double radius_m) const {
+  double c = 0;
+  forCells(*this, p_m, radius_m, [&](int cell) { c = std::max(c, traffic[cell]); });
+  return c;
+}
 
 std::string PlacementGraph::placementName(int object, int placement) const {
   return problem->objects[object].name + "@p" + std::to_string(placement) + " (" + objects[object].placements[placement].label + ")";

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "free_space_oracle.h"
 #include "weave/solver/refinement_loop.h"
 
 namespace weave {
@@ -30,6 +31,8 @@ class GeometricOracle : public MotionOracle {
   }
 
   MotionAnswer motion(const MotionQuery& q, Clock::time_point deadline) override {
+    // Proven blocked by exact free space: no motion planning (free_space_oracle.h).
+    if (std::optional<MotionAnswer> a = decideByFreeSpace(g_, q, used_configs_)) return *a;
     geometry::PlanarQuery query;
     query.start = g_.configs[q.from].q;
     query.goal = g_.configs[q.to].q;

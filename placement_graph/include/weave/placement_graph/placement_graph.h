@@ -15,6 +15,13 @@
 // - pushes (clutter): shoving the object a fixed distance in one of four directions;
 // - conflicts: overlapping placements of different objects, base configurations that collide
 //   with a placement, and the volume a push sweeps.
+// - free space (options.free_space): the exact free space of the floor for the robot's footprint
+//   (geometry/free_space.h, inner bound: "disconnected" is a proof), one movable per placement.
+//   It prunes unreachable configurations without motion planning and decides blocked motions.
+// - foresighted intermediate placements (options.foresighted_placement): a traffic cost map is
+//   learned by planning between sampled start and goal poses and counting how often each cell is
+//   crossed; intermediates prefer low traffic, never split a component of free space, and their
+//   traffic enters the cost of their accesses.
 //
 //   PlacementGraph g = buildPlacementGraph(problem, PlacementGraphOptions{});
 //   const DiscreteTask& task = g.task;
@@ -27,6 +34,7 @@
 #include <vector>
 
 #include "weave/placement_graph/discrete_task.h"
+#include "weave/geometry/free_space.h"
 #include "weave/geometry/planar_motion.h"
 #include "weave/problem/problem.h"
 
@@ -41,6 +49,32 @@ struct PlacementGraphOptions {
   double spot_gap_m = 0.02;       // between neighbouring goal spots
   int max_spots_per_target = 24;
   geometry::PlanarPlannerOptions planner;
+  // Exact free space (CGAL) for pruning and for deciding blocked motions.
+  bool free_space = true;
+  geometry::FreeSpaceOptions free_space_options;
+  // Traffic cost map and free-space-preserving intermediate placements; false: uniform sampling.
+  bool foresighted_placement = true;
+  int traffic_paths = 24;          // planned between sampled start and goal poses
+  double traffic_cell_m = 0.1;
+  double traffic_weight_m = 2.0;   // access cost added per unit of traffic (fraction of paths)
+  int intermediate_candidates = 24;  // sampled per object, the lowest-scoring ones are kept
+  // Score of a candidate: its traffic plus this per meter from the object's initial placement.
+  double intermediate_distance_weight = 0.1;
+  // A placement splits free space when it leaves two pieces at least this large (m^2 of base
+  // positions); smaller pockets do not count.
+  double split_min_area_m2 = 0.01;
+};
+
+// How often paths between sampled poses cross each floor cell (a fraction of the paths).
+struct TrafficMap {
+  Vector2d origin_m = Vector2d::Zero();
+  double cell_m = 0.1;
+  int nx = 0, ny = 0;
+  std::vector<double> traffic;  // row-major, ny rows of nx cells
+  int paths = 0;
+  bool empty() const { return traffic.empty(); }
+  // The largest traffic of the cells within radius_m of p (0 outside the map).
+  double costAt(const Vector2d& p_m, double radius_m) const;
 };
 
 struct PlacementInfo {
@@ -64,6 +98,8 @@ struct ObjectGraph {
   std::vector<PlacementInfo> placements;
   std::vector<GraspInfo> grasps;
   std::vector<int> placement_body;  // planner body of each placement
+  std::vector<int> free_space_body;  // free-space movable of each placement (when free space is on)
+  std::vector<double> placement_traffic;  // traffic cost of each placement (0 without the map)
   int carried_body = -1;            // planner body used while carried
   // Invariant under quarter turns about z (square box, cylinder, sphere): a single grasp
   // serves all four sides, and a placement's yaw is then defined modulo pi/2 (the object's
@@ -78,6 +114,10 @@ struct PlacementGraph {
   std::vector<ConfigInfo> configs;    // like task.num_configs
   std::vector<ObjectGraph> objects;   // like problem->objects and task.objects
   std::unique_ptr<geometry::PlanarMotionPlanner> planner;
+  // The free space of the empty-handed robot, inner bound (null when options.free_space is off).
+  std::unique_ptr<geometry::FreeSpace> free_space;
+  TrafficMap traffic;
+  int configs_pruned_by_free_space = 0;  // unreachable configurations proven without planning
   // Why the task cannot have a plan, found while building (an object with no reachable goal
   // placement); empty when nothing is known.
   std::string infeasible_reason;
