@@ -4,7 +4,9 @@
 // kept), and, for motions whose straight line between the ends is collision-free (replayed here
 // at 5 mm / 0.02 rad in the scene of that step), the ratio of the smoothed length to it.
 //
-//   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N]
+//   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1]
+// --all-rows 1: every clearance row and every slack in the NLP (the formulation before the active
+// set and the fixed directions), for an A/B in the same binary.
 // Default problems: examples/tidyup/scenario1_n1..6, scenario2, scenario3. The solver does not
 // plan arms yet, so for the Panda (examples/panda_table/three_blocks.yaml) N joint-space paths
 // from the start to seeded random collision-free configurations are planned with
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -134,12 +137,14 @@ int main(int argc, char** argv) {
   double time_limit = 60;
   std::string problems;
   int panda = 10;
+  bool all_rows = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
     else if (a == "--time-limit") time_limit = std::atof(argv[i + 1]);
     else if (a == "--problems") problems = argv[i + 1];
     else if (a == "--panda") panda = std::atoi(argv[i + 1]);
+    else if (a == "--all-rows") all_rows = std::atoi(argv[i + 1]) != 0;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -155,17 +160,22 @@ int main(int argc, char** argv) {
     for (std::string f; std::getline(s, f, ',');) files.push_back(f);
   }
   std::printf("| problem | solved | motions | smoothed / shortcut / kept | median length reduction | median smoothing ms per motion | "
-              "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+              "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line | "
+              "median Ipopt iterations / ms per motion |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_reduction, all_share, all_time, all_ratio;
   for (const std::string& file : files) {
     const Problem problem = loadProblem(file);
-    std::vector<double> reduction, ms, share, total, ratio;
+    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms;
     int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;
       o.seed = static_cast<std::uint32_t>(seed);
       o.time_limit_s = time_limit;
+      if (all_rows) {
+        o.smoothing.active_band_m = std::numeric_limits<double>::infinity();
+        o.smoothing.fix_direction_above = std::numeric_limits<double>::infinity();
+      }
       const SolveResult r = solve(problem, o);
       if (r.status != SolveStatus::PlanFound) continue;
       ++solved;
@@ -180,6 +190,8 @@ int main(int argc, char** argv) {
         shortcut += m.status == "shortcut";
         kept += m.status == "original";
         ms.push_back(1000 * m.time_s);
+        iterations.push_back(m.ipopt_iterations);
+        ipopt_ms.push_back(1000 * m.ipopt_time_s);
         if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
         const PlanAction& a = r.plan.actions[m.action];
         const double line = (a.path.back().head<2>() - a.path.front().head<2>()).norm();
@@ -190,9 +202,10 @@ int main(int argc, char** argv) {
       }
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f |\n", name.c_str(), solved,
-                seeds, motions, smoothed, shortcut, kept, 100 * median(reduction), median(ms), 100 * median(share),
-                median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()));
+    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f |\n", name.c_str(),
+                solved, seeds, motions, smoothed, shortcut, kept, 100 * median(reduction), median(ms), 100 * median(share),
+                median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()),
+                median(iterations), median(ipopt_ms));
     std::fflush(stdout);
     all_reduction.insert(all_reduction.end(), reduction.begin(), reduction.end());
     all_share.insert(all_share.end(), share.begin(), share.end());

@@ -140,27 +140,84 @@ double segmentClearance(const ClearanceModel& m, const Eigen::VectorXd& a, const
   return c;
 }
 
+// The certificate of every row (segment i, body k) at i * K + k: (d_k(q_i) + d_k(q_{i+1}) -
+// delta_k) / 2 with delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}|.
+std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path) {
+  const int K = m.numBodies();
+  std::vector<Eigen::VectorXd> d;
+  for (const Eigen::VectorXd& q : path) d.push_back(cappedDistances(m, q, nullptr));
+  std::vector<double> out;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    for (int k = 0; k < K; ++k) {
+      const Eigen::VectorXd& L = m.pointSpeedBound(k);
+      const double dl = (L.array() * (path[i + 1] - path[i]).array().abs()).sum();
+      out.push_back(0.5 * (d[i][k] + d[i + 1][k] - dl));
+    }
+  return out;
+}
+
+// Solves with the active set grown by violated rows at most this often.
+constexpr int kMaxRounds = 4;
+
 // ---- the NLP ----
 //
-// Variables: the interior waypoints q_1 .. q_{N-2} (n each), then per segment i and dof j a
-// slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear constraints), so that delta_k = sum_j L_kj t_ij
-// is linear and smooth: |x| itself has a kink where a dof stops moving, on which Ipopt cycles.
-// Constraints: clearance (segment i, body k) rows first, then the slack rows.
+// Variables: the interior waypoints q_1 .. q_{N-2} (n each), then, for every segment i with at
+// least one clearance row, per dof j a slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear
+// constraints), so that delta_k = sum_j L_kj t_ij is linear and smooth: |x| itself has a kink
+// where a dof stops moving, on which Ipopt cycles. Constraints: the clearance rows (segment i,
+// body k) of the active set, then the slack rows.
+//
+// The active set: a row whose certificate on the warm start exceeds the margin by a wide band
+// cannot bind near it, so it is left out of the NLP (with its segment's slacks, and the distance
+// queries of waypoints no active row needs). Every candidate (the solution, a best feasible
+// iterate) is checked against all rows (fullWorst); smoothPath adds the violated rows and solves
+// again, so what is returned keeps the margin on every segment and body, as with all rows.
 class SmoothingNlp : public Ipopt::TNLP {
+  // How dof j's motion |q_{i+1,j} - q_{i,j}| on segment i enters the clearance rows: a slack
+  // (slack >= 0: its index; rows t - dq >= 0, t + dq >= 0), or, where the warm start moves the
+  // dof by more than options.fix_direction_above, its signed motion s dq with the row s dq >= 0 (|dq| = s dq there:
+  // the same bound with one variable and one row fewer; the dof keeps its direction on that
+  // segment). First row of it: `row` after the clearance rows.
+  struct Move {
+    int i, j, slack;
+    double sign;
+    int row;
+  };
+
  public:
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
-               Clock::time_point deadline)
+               const std::vector<char>& active, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
-        K_(model.numBodies()), deadline_(deadline), margin_(o.margin_m + kConstraintTol), feasible_margin_(o.margin_m) {
+        K_(model.numBodies()), deadline_(deadline), margin_(o.margin_m + kConstraintTol), feasible_margin_(o.margin_m),
+        active_(active) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
       cv_.push_back(o.velocity_weight * M * W[j] * W[j]);
       ca_.push_back(o.acceleration_weight * M * M * M * W[j] * W[j]);
     }
+    need_.assign(N_, 0);
+    move_of_.assign(static_cast<std::size_t>((N_ - 1) * n_), -1);
+    int slacks = 0, move_rows = 0;
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int k = 0; k < K_; ++k)
+        if (active_[i * K_ + k]) {
+          rows_.emplace_back(i, k);
+          need_[i] = need_[i + 1] = 1;
+          if (move_of_[i * n_] >= 0) continue;
+          for (int j = 0; j < n_; ++j) {
+            const double dq = q_[i + 1][j] - q_[i][j];
+            Move mv{i, j, -1, dq > 0 ? 1.0 : -1.0, move_rows};
+            if (!(std::abs(dq) > o.fix_direction_above)) mv.slack = slacks++;
+            move_rows += mv.slack >= 0 ? 2 : 1;
+            move_of_[i * n_ + j] = static_cast<int>(moves_.size());
+            moves_.push_back(mv);
+          }
+        }
+    num_move_rows_ = move_rows;
     D_.resize(N_);
     G_.resize(N_);
     for (int i : {0, N_ - 1}) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
-    t_.assign(static_cast<std::size_t>((N_ - 1) * n_), 0.0);
+    t_.assign(static_cast<std::size_t>(slacks), 0.0);
     best_f_ = objective();  // a "best feasible" point must improve on the warm start
     buildHessian();
   }
@@ -168,12 +225,13 @@ class SmoothingNlp : public Ipopt::TNLP {
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
     n = numWaypointVars() + numSlacks();
-    m = numClearanceRows() + 2 * numSlacks();
+    m = numClearanceRows() + num_move_rows_;
     nnz_jac_g = 0;
-    for (int i = 0; i + 1 < N_; ++i) {
-      const int w = interior(i) + interior(i + 1);
-      nnz_jac_g += K_ * n_ * (w + 1) + 2 * n_ * (w + 1);
+    for (const auto& [i, k] : rows_) {
+      nnz_jac_g += n_ * (interior(i) + interior(i + 1));
+      for (int j = 0; j < n_; ++j) nnz_jac_g += moves_[move_of_[i * n_ + j]].slack >= 0 ? 1 : interior(i) + interior(i + 1);
     }
+    for (const Move& mv : moves_) nnz_jac_g += (mv.slack >= 0 ? 2 : 1) * (interior(mv.i) + interior(mv.i + 1) + (mv.slack >= 0));
     nnz_h_lag = static_cast<Ipopt::Index>(hess_.size());
     index_style = C_STYLE;
     return true;
@@ -195,7 +253,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       g_l[c] = margin_;
       g_u[c] = 2e19;
     }
-    for (int c = numClearanceRows(); c < numClearanceRows() + 2 * numSlacks(); ++c) {
+    for (int c = numClearanceRows(); c < numClearanceRows() + num_move_rows_; ++c) {
       g_l[c] = 0.0;
       g_u[c] = 2e19;
     }
@@ -206,8 +264,8 @@ class SmoothingNlp : public Ipopt::TNLP {
                           Ipopt::Index, bool, Ipopt::Number*) override {
     if (!init_x) return true;
     for (int v = 0; v < numWaypointVars(); ++v) x[v] = q_[1 + v / n_][v % n_];
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int j = 0; j < n_; ++j) x[slack(i, j)] = std::abs(q_[i + 1][j] - q_[i][j]) + 1e-9;
+    for (const Move& mv : moves_)
+      if (mv.slack >= 0) x[numWaypointVars() + mv.slack] = std::abs(q_[mv.i + 1][mv.j] - q_[mv.i][mv.j]) + 1e-9;
     return true;
   }
 
@@ -242,25 +300,30 @@ class SmoothingNlp : public Ipopt::TNLP {
   bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Number* g) override {
     if (!evaluate(x, new_x)) return false;
     double worst = std::numeric_limits<double>::infinity();
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int k = 0; k < K_; ++k) {
-        const Eigen::VectorXd& L = m_.pointSpeedBound(k);
-        double dl = 0.0;
-        for (int j = 0; j < n_; ++j) dl += L[j] * t_[i * n_ + j];
-        g[i * K_ + k] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
-        // The certificate itself, with |dq| for the slack: what decides feasibility below.
-        worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)));
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const auto [i, k] = rows_[r];
+      const Eigen::VectorXd& L = m_.pointSpeedBound(k);
+      double dl = 0.0;
+      for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
+      g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
+      // The certificate itself, with |dq| for the slack: what decides feasibility below.
+      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)));
+    }
+    for (const Move& mv : moves_) {
+      const double dq = q_[mv.i + 1][mv.j] - q_[mv.i][mv.j];
+      const int row = numClearanceRows() + mv.row;
+      if (mv.slack >= 0) {
+        g[row] = t_[mv.slack] - dq;
+        g[row + 1] = t_[mv.slack] + dq;
+      } else {
+        g[row] = mv.sign * dq;
       }
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int j = 0; j < n_; ++j) {
-        const double dq = q_[i + 1][j] - q_[i][j];
-        g[rowAbs(i, j, 0)] = t_[i * n_ + j] - dq;
-        g[rowAbs(i, j, 1)] = t_[i * n_ + j] + dq;
-      }
-    // Remember the best feasible point seen (iterates and trial points alike).
+    }
+    // Remember the best feasible point seen (iterates and trial points alike), checked on every
+    // row, active or not.
     if (worst >= feasible_margin_) {
       const double f = objective();
-      if (f < best_f_) {
+      if (f < best_f_ && fullWorst(q_) >= feasible_margin_) {
         best_f_ = f;
         best_ = q_;
       }
@@ -280,24 +343,39 @@ class SmoothingNlp : public Ipopt::TNLP {
       }
       ++e;
     };
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int k = 0; k < K_; ++k) {
-        const int row = i * K_ + k;
-        for (int w : {i, i + 1})
-          if (interior(w))
-            for (int j = 0; j < n_; ++j) put(row, (w - 1) * n_ + j, values ? 0.5 * G_[w](k, j) : 0.0);
-        const Eigen::VectorXd& L = m_.pointSpeedBound(k);
-        for (int j = 0; j < n_; ++j) put(row, slack(i, j), -0.5 * L[j]);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const auto [i, k] = rows_[r];
+      const int row = static_cast<int>(r);
+      for (int w : {i, i + 1})
+        if (interior(w))
+          for (int j = 0; j < n_; ++j) put(row, (w - 1) * n_ + j, values ? 0.5 * G_[w](k, j) : 0.0);
+      const Eigen::VectorXd& L = m_.pointSpeedBound(k);
+      for (int j = 0; j < n_; ++j) {
+        const Move& mv = moves_[move_of_[i * n_ + j]];
+        if (mv.slack >= 0) {
+          put(row, numWaypointVars() + mv.slack, -0.5 * L[j]);
+        } else {  // -0.5 L_kj s (q_{i+1,j} - q_{i,j}); Ipopt sums duplicate entries
+          if (interior(i + 1)) put(row, i * n_ + j, -0.5 * L[j] * mv.sign);
+          if (interior(i)) put(row, (i - 1) * n_ + j, 0.5 * L[j] * mv.sign);
+        }
       }
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int j = 0; j < n_; ++j)
+    }
+    for (const Move& mv : moves_) {
+      const int i = mv.i, j = mv.j;
+      if (mv.slack >= 0) {
         for (int sign : {0, 1}) {
-          const int row = rowAbs(i, j, sign);
+          const int row = numClearanceRows() + mv.row + sign;
           const double s = sign == 0 ? -1.0 : 1.0;  // row: t - dq  or  t + dq
-          put(row, slack(i, j), 1.0);
+          put(row, numWaypointVars() + mv.slack, 1.0);
           if (interior(i + 1)) put(row, i * n_ + j, s);          // q_{i+1}: variable block i
           if (interior(i)) put(row, (i - 1) * n_ + j, -s);       // q_i
         }
+      } else {  // row: s dq >= 0
+        const int row = numClearanceRows() + mv.row;
+        if (interior(i + 1)) put(row, i * n_ + j, mv.sign);
+        if (interior(i)) put(row, (i - 1) * n_ + j, -mv.sign);
+      }
+    }
     return true;
   }
 
@@ -331,23 +409,37 @@ class SmoothingNlp : public Ipopt::TNLP {
 
   Ipopt::SolverReturn status() const { return status_; }
   const Path& solution() const { return solution_; }
-  // The feasible point (certificate >= margin) with the lowest objective seen; empty if none.
+  // The feasible point (certificate >= margin on every row) with the lowest objective seen; empty if none.
   const Path& bestFeasible() const { return best_; }
   const std::string& error() const { return error_; }
 
  private:
   static double sq(double x) { return x * x; }
   int numWaypointVars() const { return (N_ - 2) * n_; }
-  int numSlacks() const { return (N_ - 1) * n_; }
-  int numClearanceRows() const { return (N_ - 1) * K_; }
-  int slack(int i, int j) const { return numWaypointVars() + i * n_ + j; }
-  int rowAbs(int i, int j, int sign) const { return numClearanceRows() + 2 * (i * n_ + j) + sign; }
+  int numSlacks() const { return static_cast<int>(t_.size()); }
+  int numClearanceRows() const { return static_cast<int>(rows_.size()); }
+  // How far dof j moves along segment i, as the NLP sees it: the slack, or s dq (s dq >= 0 is a row).
+  double motion(const Move& mv) const {
+    return mv.slack >= 0 ? t_[mv.slack] : mv.sign * (q_[mv.i + 1][mv.j] - q_[mv.i][mv.j]);
+  }
   bool interior(int i) const { return i > 0 && i < N_ - 1; }
 
   double trueDelta(const Eigen::VectorXd& L, int i) const {
     double s = 0.0;
     for (int j = 0; j < n_; ++j) s += L[j] * std::abs(q_[i + 1][j] - q_[i][j]);
     return s;
+  }
+
+  // The smallest certificate over all rows (active or not) at the loaded point; D_ is current
+  // (evaluate) at the waypoints the active rows need, the others are queried here.
+  double fullWorst(const Path& q) const {
+    std::vector<Eigen::VectorXd> d(N_);
+    for (int i = 0; i < N_; ++i) d[i] = need_[i] || !interior(i) ? D_[i] : cappedDistances(m_, q[i], nullptr);
+    double worst = std::numeric_limits<double>::infinity();
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int k = 0; k < K_; ++k)
+        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(m_.pointSpeedBound(k), i)));
+    return worst;
   }
 
   double objective() const {
@@ -366,11 +458,13 @@ class SmoothingNlp : public Ipopt::TNLP {
     for (int v = 0; v < numSlacks(); ++v) t_[v] = x[numWaypointVars() + v];
   }
 
+  // Distances (and gradients) once per new x, at the waypoints an active row needs.
   bool evaluate(const Ipopt::Number* x, bool new_x) {
     load(x, new_x);
     if (evaluated_) return true;
     try {
-      for (int i = 1; i + 1 < N_; ++i) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
+      for (int i = 1; i + 1 < N_; ++i)
+        if (need_[i]) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
     } catch (const std::exception& e) {
       error_ = e.what();
       return false;
@@ -410,6 +504,12 @@ class SmoothingNlp : public Ipopt::TNLP {
   std::vector<Eigen::VectorXd> D_;
   std::vector<Eigen::MatrixXd> G_;
   std::map<std::pair<int, int>, double> hess_;  // lower triangle
+  std::vector<char> active_;                       // row (i, k) at i * K + k is in the NLP
+  std::vector<std::pair<int, int>> rows_;          // the active rows (segment, body), in order
+  std::vector<char> need_;                         // waypoint i is needed by an active row
+  std::vector<Move> moves_;                        // (segment, dof) of the segments with active rows
+  std::vector<int> move_of_;                       // (i, j) at i * n + j: index in moves_, or -1
+  int num_move_rows_ = 0;
   bool evaluated_ = false;
   Ipopt::SolverReturn status_ = Ipopt::UNASSIGNED;
   Path solution_, best_;
@@ -720,7 +820,13 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
 
   std::string why;
   if (warm.size() >= 3) {
-    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, deadline);
+    // The active set: rows within active_band_m of the margin on the warm start (all rows when
+    // the band is infinite), grown by the rows a candidate violates (at most max_rounds solves).
+    std::vector<char> active;
+    for (const double c : rowCertificates(model, warm)) active.push_back(!(c >= o.margin_m + o.active_band_m));
+    Path candidate_path;
+    for (int round = 0; round < kMaxRounds; ++round) {
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, deadline);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("print_level", 0);
@@ -736,18 +842,33 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     const Clock::time_point t_ipopt = Clock::now();
     Ipopt::ApplicationReturnStatus status = app->Initialize();
     if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(nlp);
-    r.ipopt_time_s = secondsSince(t_ipopt);
-    if (Ipopt::IsValid(app->Statistics())) r.ipopt_iterations = app->Statistics()->IterationCount();
+    r.ipopt_time_s += secondsSince(t_ipopt);
+    if (Ipopt::IsValid(app->Statistics())) r.ipopt_iterations += app->Statistics()->IterationCount();
     r.converged = nlp->status() == Ipopt::SUCCESS || nlp->status() == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    ++r.ipopt_solves;
+    why.clear();
     const Path* candidate = r.converged ? &nlp->solution() : nullptr;
     if (!r.converged) {
       why = std::string("Ipopt: ") + describe(nlp->status());
       if (!nlp->error().empty()) why += " (" + nlp->error() + ")";
-      // Not converged, but a feasible point better than the warm start was seen: use it.
+      // Not converged, but a feasible point better than the warm start was seen (on every row): use it.
       if (!nlp->bestFeasible().empty()) candidate = &nlp->bestFeasible();
     }
-    if (candidate) {
-      const Path& s = *candidate;
+    if (!candidate) break;
+    // Every row at the candidate, active or not: the violated ones join the active set.
+    const std::vector<double> cert = rowCertificates(model, *candidate);
+    bool grown = false;
+    for (std::size_t row = 0; row < cert.size(); ++row)
+      if (cert[row] < o.margin_m && !active[row]) active[row] = grown = true;
+    if (!grown) {  // the active rows hold as Ipopt enforced them, the others by the check above
+      candidate_path = *candidate;
+      break;
+    }
+    why = "Ipopt's path violates the margin on rows outside the active set";
+    r.converged = false;
+    }
+    if (!candidate_path.empty()) {
+      const Path& s = candidate_path;
       const double c = certifiedClearance(model, s);
       if (!(c > 0.0)) {
         why = "Ipopt's path is not certified collision-free (clearance bound " + std::to_string(c) + " m)";

@@ -103,6 +103,31 @@ TEST(Smoothing, NarrowPassageKeepsItsClearance) {
     }
 }
 
+// The active set starts empty (band 0: no row of the feasible warm start is within it), so
+// Ipopt first cuts through the walls; the rows it violates are added and it solves again. The
+// result keeps the margin as with every row from the start (band infinite, slacks everywhere).
+TEST(Smoothing, ActiveSetGrowsUntilEveryRowHolds) {
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  for (const bool all_rows : {false, true}) {
+    Passage p;
+    SceneClearance clearance(p.scene, p.robot);
+    SmoothingOptions o = planarOptions();
+    o.margin_m = 0.01;
+    o.shortcut_first = false;  // keep the jagged warm start: Ipopt has corners to cut
+    o.active_band_m = all_rows ? std::numeric_limits<double>::infinity() : 0.0;
+    o.fix_direction_above = all_rows ? std::numeric_limits<double>::infinity() : 0.005;
+    const SmoothingResult r = smoothPath(clearance, path, o);
+    ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+    if (all_rows) EXPECT_EQ(r.ipopt_solves, 1);
+    else EXPECT_GE(r.ipopt_solves, 2);
+    const double c = sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), r.path);
+    EXPECT_GE(c, o.margin_m - 1e-4) << "all rows: " << all_rows;
+    EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-4);
+    EXPECT_LT(xyLength(r.path), 0.9 * xyLength(path));
+  }
+}
+
 TEST(Smoothing, FreeStraightLineBecomesNearlyStraight) {
   CollisionScene scene;
   addBox(scene, "far_block", 1.0, 1.5, 2.0, 2.5);  // 1.7 m from the straight line

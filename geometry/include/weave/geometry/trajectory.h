@@ -16,6 +16,8 @@
 // the segment (L_kj: its largest speed per unit of dof j). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of body k's clearance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
+// Only rows near the margin on the warm start enter the NLP (active_band_m); a candidate is checked
+// on every row and violated rows are added before Ipopt solves again.
 // The warm start is the planner's path, shortcut (segments certified at the margin) and densified
 // where its clearance is small. If Ipopt fails,
 // the path is shortcut instead (straight segments accepted only with the same certificate), or
@@ -113,6 +115,15 @@ struct SmoothingOptions {
   double max_segment = 0.3;
   int max_splits = 10;
   int max_waypoints = 400;
+  // Active set: a clearance row (segment, body) whose certificate on the warm start exceeds the
+  // margin by more than this is left out of the NLP, with its slacks and distance queries; rows a
+  // candidate violates are added and Ipopt solves again (every returned path keeps the margin on
+  // every row). Infinity: every row, always.
+  double active_band_m = 0.15;
+  // Where the warm start moves a dof by more than this (dof units) along a segment, the dof keeps
+  // its direction on that segment and |dq| enters the clearance rows as s dq (one variable and
+  // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
+  double fix_direction_above = 0.005;
   // Ipopt.
   int max_iterations = 30;
   double tolerance = 1e-3;  // Ipopt's tol (acceptable: 10x, 3 iterations)
@@ -145,7 +156,8 @@ struct SmoothingResult {
   // Ipopt converged. When it did not but saw a feasible point that improves on the warm start,
   // that point is the result (status Smoothed, message says so).
   bool converged = false;
-  int ipopt_iterations = 0;
+  int ipopt_iterations = 0;  // summed over the solves
+  int ipopt_solves = 0;      // 1, or more when rows outside the active set had to be added
   double ipopt_time_s = 0.0;
   double time_s = 0.0;  // everything: densification, Ipopt, fallbacks, replay
 };
