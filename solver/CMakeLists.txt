@@ -2,12 +2,14 @@
 weave_add_library(weave_solver
   SOURCES
     src/solver.cpp
+    src/multi_robot_solver.cpp
     src/free_space_oracle.cpp
     src/refinement_loop.cpp
     src/plan_io.cpp
     src/validate.cpp
     src/svg.cpp
     src/smooth_plan.cpp
+    src/arm_oracle.cpp
   PUBLIC_DEPS weave_encoder weave_placement_graph weave_problem
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

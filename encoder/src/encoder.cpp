@@ -9,8 +9,17 @@
 // literals of motion blocks and the handover literals of blocks are auxiliary, created when
 // first needed; they are only implied by the action literals (or defined exactly) and appear
 // negatively elsewhere, so they never cut a plan.
+//
+// Cost literals (only once a cost bound is asked for, docs/encoding.md "Costs"): per step the
+// action literals with their own cost, TC[c1][c2][t] ("the robot was at c1 and a transit of step
+// t ends at c2") and TR[c1][c2][t] ("a transfer of step t goes from c1 to c2"), each implied by
+// its cause and weighted by the scaled motion cost. They are only implied, so a model may set
+// one true without cause; that only raises the weighted sum, so the decoded plan's cost is at most
+// the bound, and every plan within the bound has a model within it.
 #include <algorithm>
 #include <array>
+#include <climits>
+#include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -181,6 +190,9 @@ struct Encoder::Impl {
     std::vector<Lit> act;           // [o], lazily: o is moved or pushed
     std::map<std::pair<int, int>, Lit> gives;   // (giver robot, taker robot), lazily
     std::map<std::pair<int, int>, Lit> handed;  // (object, taker robot), lazily
+    bool costs_encoded = false;
+    std::vector<Lit> cost_lits;  // with their scaled costs (all positive)
+    std::vector<std::int64_t> cost_weights;
   };
 
   Impl(const DiscreteTask& t, SmtBackend& backend, EncoderOptions o);
@@ -214,8 +226,11 @@ struct Encoder::Impl {
     if (!has(relax)) return {goal_lit};
     return {goal_lit, ~relax};
   }
-  DiscretePlan decode(int k) const;
+  DiscretePlan decode(int k, std::int64_t* scaled = nullptr) const;
   int lowerBound() const;
+  void encodeCosts(int t);
+  void validateCosts() const;
+  bool costs_validated = false;
 
   const DiscreteTask task;  // normalized: robots and config_robot filled
   SmtBackend& s;
@@ -941,8 +956,14 @@ Lit Encoder::Impl::goal(int k) {
   return g;
 }
 
-DiscretePlan Encoder::Impl::decode(int k) const {
+DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
   DiscretePlan plan;
+  std::int64_t scaled_sum = 0;
+  // Every cost term is added twice: exactly to plan.cost, rounded to the scaled sum.
+  auto add = [&](double cost) {
+    plan.cost += cost;
+    scaled_sum += std::isfinite(cost) && cost >= 0 ? scaledCost(cost) : 0;
+  };
   std::vector<int> conf;  // [r]
   for (const RobotDomain& r : task.robots) conf.push_back(r.start_config);
   auto on = [&](const Lit& l) { return has(l) && s.value(l); };
@@ -966,16 +987,21 @@ DiscretePlan Encoder::Impl::decode(int k) const {
       const Access& a = task.accesses[ds.pick_access];
       const Access& b = task.accesses[ds.place_access];
       const int r = robotOf(a.config);
-      plan.cost += task.motionCost(conf[r], a.config) + a.cost;
+      add(task.motionCost(conf[r], a.config));
+      add(a.cost);
       if (ds.handover >= 0) {
         const Handover& h = task.handovers[ds.handover];
         const int taker = robotOf(h.taker_config);
-        plan.cost += task.motionCost(a.config, h.giver_config) + h.cost + task.motionCost(conf[taker], h.taker_config) +
-                     task.motionCost(h.taker_config, b.config) + b.cost;
+        add(task.motionCost(a.config, h.giver_config));
+        add(h.cost);
+        add(task.motionCost(conf[taker], h.taker_config));
+        add(task.motionCost(h.taker_config, b.config));
+        add(b.cost);
         conf[r] = h.giver_config;
         conf[taker] = b.config;
       } else {
-        plan.cost += task.motionCost(a.config, b.config) + b.cost;
+        add(task.motionCost(a.config, b.config));
+        add(b.cost);
         conf[r] = b.config;
       }
       found = true;
@@ -987,7 +1013,8 @@ DiscretePlan Encoder::Impl::decode(int k) const {
       ds.object = p.object;
       ds.push = static_cast<int>(q);
       int& c = conf[robotOf(p.config)];
-      plan.cost += task.motionCost(c, p.config) + p.cost;
+      add(task.motionCost(c, p.config));
+      add(p.cost);
       c = p.config;
       found = true;
     }
@@ -996,7 +1023,7 @@ DiscretePlan Encoder::Impl::decode(int k) const {
       ds.kind = DiscreteStep::Kind::Go;
       ds.config = c;
       int& cr = conf[robotOf(c)];
-      plan.cost += task.motionCost(cr, c);
+      add(task.motionCost(cr, c));
       cr = c;
       found = true;
     }
@@ -1006,11 +1033,11 @@ DiscretePlan Encoder::Impl::decode(int k) const {
         const SymbolicAction& sa = task.symbolic_actions[a];
         ds.kind = DiscreteStep::Kind::Symbolic;
         ds.symbolic = static_cast<int>(a);
-        plan.cost += sa.cost;
+        add(sa.cost);
         if (!sa.configs.empty()) {
           ds.config = sa.configs[i];
           int& cr = conf[robotOf(ds.config)];
-          plan.cost += task.motionCost(cr, ds.config);
+          add(task.motionCost(cr, ds.config));
           cr = ds.config;
         }
         found = true;
@@ -1018,7 +1045,109 @@ DiscretePlan Encoder::Impl::decode(int k) const {
     if (!found) throw std::logic_error("Encoder: model has no action at step " + std::to_string(t));
     plan.steps.push_back(ds);
   }
+  if (scaled) *scaled = scaled_sum;
   return plan;
+}
+
+void Encoder::Impl::validateCosts() const {
+  auto ok = [](double c) { return std::isfinite(c) && c >= 0; };
+  auto fail = [](const std::string& what, double c) {
+    throw std::invalid_argument("DiscreteTask: " + what + " has cost " + std::to_string(c) +
+                                ": a cost bound needs finite non-negative costs");
+  };
+  for (std::size_t i = 0; i < task.accesses.size(); ++i)
+    if (!ok(task.accesses[i].cost)) fail("access " + std::to_string(i), task.accesses[i].cost);
+  for (std::size_t i = 0; i < task.pushes.size(); ++i)
+    if (!ok(task.pushes[i].cost)) fail("push " + std::to_string(i), task.pushes[i].cost);
+  for (std::size_t i = 0; i < task.handovers.size(); ++i)
+    if (!ok(task.handovers[i].cost)) fail("handover " + std::to_string(i), task.handovers[i].cost);
+  for (std::size_t i = 0; i < task.symbolic_actions.size(); ++i)
+    if (!ok(task.symbolic_actions[i].cost)) fail("symbolic action " + std::to_string(i), task.symbolic_actions[i].cost);
+  for (std::size_t i = 0; i < task.motion_cost.size(); ++i)
+    if (!ok(task.motion_cost[i]))
+      fail("motion " + std::to_string(i / task.num_configs) + " -> " + std::to_string(i % task.num_configs),
+           task.motion_cost[i]);
+}
+
+// The weighted literals of step t's cost (see the top of this file).
+void Encoder::Impl::encodeCosts(int t) {
+  Step& st = step(t);
+  if (st.costs_encoded) return;
+  st.costs_encoded = true;
+  auto weigh = [&](Lit l, double cost) {
+    const std::int64_t w = scaledCost(cost);
+    if (!has(l) || w == 0) return;
+    st.cost_lits.push_back(l);
+    st.cost_weights.push_back(w);
+  };
+  const int n_conf = task.num_configs;
+  // Where a transit of this step can end, and where a transfer can start and end.
+  std::vector<bool> transit_end(n_conf, false);
+  std::vector<std::vector<Lit>> starts(n_conf), ends(n_conf);
+  for (std::size_t a = 0; a < task.accesses.size(); ++a) {
+    const Access& acc = task.accesses[a];
+    weigh(st.pick[a], acc.cost);
+    weigh(st.place[a], acc.cost);
+    if (has(st.pick[a])) {
+      transit_end[acc.config] = true;
+      starts[acc.config].push_back(st.pick[a]);
+    }
+    if (has(st.place[a])) ends[acc.config].push_back(st.place[a]);
+  }
+  for (std::size_t h = 0; h < task.handovers.size(); ++h) {
+    if (!has(st.handover[h])) continue;
+    const Handover& ho = task.handovers[h];
+    weigh(st.handover[h], ho.cost);
+    transit_end[ho.taker_config] = true;
+    starts[ho.taker_config].push_back(st.handover[h]);
+    ends[ho.giver_config].push_back(st.handover[h]);
+  }
+  for (std::size_t q = 0; q < task.pushes.size(); ++q) {
+    if (!has(st.push[q])) continue;
+    weigh(st.push[q], task.pushes[q].cost);
+    transit_end[task.pushes[q].config] = true;
+  }
+  for (int c = 0; c < n_conf; ++c)
+    if (has(st.go[c])) transit_end[c] = true;
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    for (std::size_t i = 0; i < st.sym[a].size(); ++i) {
+      weigh(st.sym[a][i], sa.cost);
+      if (!sa.configs.empty()) transit_end[sa.configs[i]] = true;
+    }
+  }
+  if (task.motion_cost.empty()) return;
+  const State& prev = states[t - 1];
+  for (int c2 = 0; c2 < n_conf; ++c2) {
+    if (!transit_end[c2]) continue;
+    for (int c1 : configs_of[robotOf(c2)]) {
+      if (scaledCost(task.motionCost(c1, c2)) == 0) continue;  // c1 == c2 too: decode charges it
+      const Lit x = s.newBool(name("TC", {{'c', c1}, {'d', c2}, {'t', t}}));
+      s.addClause({~prev.conf[c1], ~target(t, c2), x});
+      weigh(x, task.motionCost(c1, c2));
+    }
+  }
+  // One literal per side and configuration (an auxiliary one if several actions imply it).
+  auto side = [&](std::vector<Lit>& lits, const char* kind, int c) {
+    if (lits.size() <= 1) return lits.empty() ? kNone : lits[0];
+    const Lit x = s.newBool(name(kind, {{'c', c}, {'t', t}}));
+    for (const Lit& l : lits) s.addClause({~l, x});
+    return x;
+  };
+  std::vector<Lit> start(n_conf, kNone), end(n_conf, kNone);
+  for (int c = 0; c < n_conf; ++c) {
+    start[c] = side(starts[c], "Ts", c);
+    end[c] = side(ends[c], "Te", c);
+  }
+  for (int c1 = 0; c1 < n_conf; ++c1) {
+    if (!has(start[c1])) continue;
+    for (int c2 : configs_of[robotOf(c1)]) {
+      if (!has(end[c2]) || scaledCost(task.motionCost(c1, c2)) == 0) continue;
+      const Lit x = s.newBool(name("TR", {{'c', c1}, {'d', c2}, {'t', t}}));
+      s.addClause({~start[c1], ~end[c2], x});
+      weigh(x, task.motionCost(c1, c2));
+    }
+  }
 }
 
 Encoder::Encoder(const DiscreteTask& task, SmtBackend& backend, EncoderOptions options)
@@ -1030,15 +1159,67 @@ Encoder::~Encoder() = default;
 
 int Encoder::lowerBound() const { return impl_->lowerBound(); }
 
+std::int64_t scaledCost(double cost) {
+  if (!std::isfinite(cost) || cost < 0)
+    throw std::invalid_argument("scaledCost: cost " + std::to_string(cost) + " is negative or not finite");
+  const double units = std::round(cost / kCostResolution);
+  if (units > 1e15) throw std::invalid_argument("scaledCost: cost " + std::to_string(cost) + " is too large");
+  return static_cast<std::int64_t>(units);
+}
+
 SolveOutcome Encoder::solve(int horizon, std::chrono::steady_clock::time_point deadline) {
+  return solveImpl(horizon, nullptr, deadline);
+}
+
+SolveOutcome Encoder::solveWithCostBelow(int horizon, std::int64_t scaled_bound,
+                                         std::chrono::steady_clock::time_point deadline) {
+  return solveImpl(horizon, &scaled_bound, deadline);
+}
+
+SolveOutcome Encoder::solveImpl(int horizon, const std::int64_t* scaled_bound,
+                                std::chrono::steady_clock::time_point deadline) {
   if (horizon < 0) throw std::invalid_argument("Encoder::solve: negative horizon");
-  impl_->encodeUpTo(horizon);
-  const Lit g = impl_->goal(horizon);
-  stats_.horizon = impl_->horizon();
-  stats_.variables = impl_->s.numVars();
+  Impl& im = *impl_;
+  im.encodeUpTo(horizon);
+  const Lit g = im.goal(horizon);
+  std::vector<Lit> assumptions = im.assumptions(g);
+  if (scaled_bound) {
+    if (!im.costs_validated) {
+      im.validateCosts();
+      im.costs_validated = true;
+    }
+    // sum <= bound - 1. A weight above that is clamped to it + 1: still too much on its own, and
+    // the sum stays far from INT_MAX.
+    const std::int64_t at_most = *scaled_bound - 1;
+    std::vector<Lit> lits;
+    std::vector<int> weights;
+    if (at_most >= 0) {
+      if (at_most >= INT_MAX / 2) throw std::invalid_argument("Encoder::solveWithCostBelow: bound too large");
+      for (int t = 1; t <= horizon; ++t) {
+        im.encodeCosts(t);
+        const Impl::Step& st = im.step(t);
+        for (std::size_t i = 0; i < st.cost_lits.size(); ++i) {
+          lits.push_back(st.cost_lits[i]);
+          weights.push_back(static_cast<int>(std::min(st.cost_weights[i], at_most + 1)));
+        }
+      }
+      std::int64_t total = 0;
+      for (int w : weights) total += w;
+      if (total > INT_MAX) throw std::invalid_argument("Encoder::solveWithCostBelow: cost terms sum past INT_MAX");
+    }
+    const Lit bound_lit = im.s.newBool(name("CostBelow", {{'k', horizon}, {'i', stats_.cost_bounds}}));
+    im.s.addWeightedAtMost(lits, weights, static_cast<int>(std::max<std::int64_t>(at_most, -1)), bound_lit);
+    assumptions.push_back(bound_lit);
+    ++stats_.cost_bounds;
+    int n = 0;
+    for (int t = 1; t <= im.horizon(); ++t) n += static_cast<int>(im.step(t).cost_lits.size());
+    stats_.cost_literals = n;
+  }
+  stats_.horizon = im.horizon();
+  stats_.variables = im.s.numVars();
 
   const auto start = std::chrono::steady_clock::now();
-  const SmtResult r = impl_->s.solve(impl_->assumptions(g), deadline);
+  const SmtResult r = im.s.solve(assumptions, deadline);
   SolveOutcome out;
   out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.solver_calls;
@@ -1046,7 +1227,7 @@ SolveOutcome Encoder::solve(int horizon, std::chrono::steady_clock::time_point d
   switch (r) {
     case SmtResult::Sat:
       out.status = SolveStatus::Sat;
-      out.plan = impl_->decode(horizon);
+      out.plan = im.decode(horizon, &out.scaled_cost);
       break;
     case SmtResult::Unsat:
       out.status = SolveStatus::Unsat;

@@ -3,7 +3,10 @@
 // The solver is z3::solver(ctx, "QF_FD"), Z3's SAT core with native cardinality constraints; it
 // is incremental (constraints added between checks stay) and solves under assumptions. Every
 // constraint is also recorded as given, so that toSmtLib2 can print standard SMT-LIB2 that other
-// solvers read (Z3's own printer emits Z3-specific cardinality operators).
+// solvers read (Z3's own printer emits Z3-specific cardinality operators). A guarded weighted
+// bound g -> sum w_i l_i <= B goes to Z3 as (implies g (pble ...)), which its SAT core handles
+// as a native pseudo-Boolean constraint (measured on tidy-up scenario 3: as fast as the flat
+// sum w_i l_i + M g <= B + M, M = sum w_i - B); SMT-LIB2 gets (=> g (<= (+ (ite l w 0) ...) B)).
 #include <z3++.h>
 
 #include <algorithm>
@@ -22,9 +25,11 @@ namespace {
 constexpr std::size_t kPairwiseAmoMax = 4;
 
 struct Recorded {
-  enum class Kind { Clause, AtMost, AtLeast, Exactly } kind;
+  enum class Kind { Clause, AtMost, AtLeast, Exactly, WeightedAtMost } kind;
   std::vector<Lit> lits;
   int bound = 0;
+  std::vector<int> weights;  // WeightedAtMost
+  Lit guard;                 // WeightedAtMost
 };
 
 std::string smtSymbol(int index, const std::string& name) {
@@ -60,19 +65,19 @@ class Z3Backend final : public SmtBackend {
 
   void addClause(const std::vector<Lit>& clause) override {
     check(clause);
-    record_.push_back({Recorded::Kind::Clause, clause, 0});
+    record_.push_back({Recorded::Kind::Clause, clause, 0, {}, {}});
     guard([&] { solver_.add(z3::mk_or(exprs(clause))); });
   }
 
   void addAtMostOne(const std::vector<Lit>& lits) override {
     check(lits);
-    record_.push_back({Recorded::Kind::AtMost, lits, 1});
+    record_.push_back({Recorded::Kind::AtMost, lits, 1, {}, {}});
     guard([&] { assertAtMostOne(lits); });
   }
 
   void addExactlyOne(const std::vector<Lit>& lits) override {
     check(lits);
-    record_.push_back({Recorded::Kind::Exactly, lits, 1});
+    record_.push_back({Recorded::Kind::Exactly, lits, 1, {}, {}});
     guard([&] {
       solver_.add(z3::mk_or(exprs(lits)));
       assertAtMostOne(lits);
@@ -81,7 +86,7 @@ class Z3Backend final : public SmtBackend {
 
   void addAtMost(const std::vector<Lit>& lits, int k) override {
     check(lits);
-    record_.push_back({Recorded::Kind::AtMost, lits, k});
+    record_.push_back({Recorded::Kind::AtMost, lits, k, {}, {}});
     guard([&] {
       if (k < 0) {
         solver_.add(ctx_.bool_val(false));
@@ -97,7 +102,7 @@ class Z3Backend final : public SmtBackend {
 
   void addAtLeast(const std::vector<Lit>& lits, int k) override {
     check(lits);
-    record_.push_back({Recorded::Kind::AtLeast, lits, k});
+    record_.push_back({Recorded::Kind::AtLeast, lits, k, {}, {}});
     guard([&] {
       if (k <= 0) return;
       if (static_cast<std::size_t>(k) > lits.size()) {
@@ -109,6 +114,40 @@ class Z3Backend final : public SmtBackend {
       } else {
         solver_.add(z3::atleast(exprs(lits), static_cast<unsigned>(k)));
       }
+    });
+  }
+
+  void addWeightedAtMost(const std::vector<Lit>& lits, const std::vector<int>& weights, int bound,
+                         Lit enable) override {
+    check(lits);
+    check({enable});
+    if (weights.size() != lits.size())
+      throw std::invalid_argument("SmtBackend::addWeightedAtMost: " + std::to_string(lits.size()) + " literals but " +
+                                  std::to_string(weights.size()) + " weights");
+    long long total = 0;
+    for (int w : weights) {
+      if (w < 0) throw std::invalid_argument("SmtBackend::addWeightedAtMost: negative weight " + std::to_string(w));
+      total += w;
+    }
+    if (total > INT_MAX)
+      throw std::overflow_error("SmtBackend::addWeightedAtMost: weights sum to " + std::to_string(total) +
+                                ", past INT_MAX");
+    Recorded r{Recorded::Kind::WeightedAtMost, lits, bound, weights, enable};
+    record_.push_back(std::move(r));
+    guard([&] {
+      if (bound < 0) {
+        solver_.add(!expr(enable));
+        return;
+      }
+      if (total <= bound) return;  // holds whatever the literals
+      z3::expr_vector es(ctx_);
+      std::vector<int> coeffs;
+      for (std::size_t i = 0; i < lits.size(); ++i) {
+        if (weights[i] == 0) continue;
+        es.push_back(expr(lits[i]));
+        coeffs.push_back(weights[i]);
+      }
+      solver_.add(z3::implies(expr(enable), z3::pble(es, coeffs.data(), bound)));
     });
   }
 
@@ -181,6 +220,11 @@ class Z3Backend final : public SmtBackend {
         case Recorded::Kind::Exactly:
           printSum(out, "=", r.lits, r.bound);
           break;
+        case Recorded::Kind::WeightedAtMost:
+          out << "(=> " << text(r.guard) << ' ';
+          printSum(out, "<=", r.lits, r.bound, &r.weights);
+          out << ')';
+          break;
       }
       out << ")\n";
     }
@@ -245,13 +289,15 @@ class Z3Backend final : public SmtBackend {
     }
   }
 
-  void printSum(std::ostream& out, const char* rel, const std::vector<Lit>& lits, int bound) const {
+  void printSum(std::ostream& out, const char* rel, const std::vector<Lit>& lits, int bound,
+                const std::vector<int>* weights = nullptr) const {
     out << '(' << rel << ' ';
     if (lits.empty()) {
       out << '0';
     } else {
       if (lits.size() > 1) out << "(+";
-      for (const Lit& l : lits) out << (lits.size() > 1 ? " " : "") << "(ite " << text(l) << " 1 0)";
+      for (std::size_t i = 0; i < lits.size(); ++i)
+        out << (lits.size() > 1 ? " " : "") << "(ite " << text(lits[i]) << ' ' << (weights ? (*weights)[i] : 1) << " 0)";
       if (lits.size() > 1) out << ')';
     }
     if (bound < 0) {

@@ -1,4 +1,6 @@
 # A Panda arm at a table with three blocks: bring every block into the goal area on the table.
+# Blocks rest 2 mm above the table top: a carried block must not start touching its support
+# (docs/arms.md: no collision allowance for resting contact yet).
 weave: 1
 name: panda-three-blocks
 world:
@@ -15,9 +17,9 @@ regions:
     box: {min: [0.35, -0.5], max: [0.65, -0.2]}
     on: table
 objects:
-  - {name: block_a, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.45, -0.30, 0.725, 0, 0, 0], grasps: {generate: [top, side]}}
-  - {name: block_b, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.55, -0.35, 0.725, 0, 0, 0.3], grasps: {generate: [top, side]}}
-  - {name: block_c, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.50, -0.42, 0.725, 0, 0, 0], grasps: {generate: [top]}}
+  - {name: block_a, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.45, -0.30, 0.727, 0, 0, 0], grasps: {generate: [top, side]}}
+  - {name: block_b, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.55, -0.35, 0.727, 0, 0, 0.3], grasps: {generate: [top, side]}}
+  - {name: block_c, class: block, shape: {box: [0.05, 0.05, 0.05]}, pose: [0.50, -0.42, 0.727, 0, 0, 0], grasps: {generate: [top]}}
 robots:
   - name: panda
     urdf: ../robots/franka_panda/panda.urdf

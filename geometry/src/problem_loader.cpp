@@ -568,13 +568,13 @@ class Loader {
 
   void readGoal(const YAML::Node& n, Problem& p) {
     const Reader& r = reader_;
-    r.checkKeys(n, "goal", {"object", "robot", "in", "at", "tolerance", "fact"});
+    r.checkKeys(n, "goal", {"object", "robot", "in", "on", "at", "tolerance", "fact"});
     Goal g;
     g.where = r.at(n);
     const int subjects = (n["object"] ? 1 : 0) + (n["robot"] ? 1 : 0) + (n["fact"] ? 1 : 0);
     if (subjects != 1) r.fail(n, "a goal names exactly one of object, robot or fact");
     if (n["fact"]) {
-      for (const char* k : {"in", "at", "tolerance"})
+      for (const char* k : {"in", "on", "at", "tolerance"})
         if (n[k]) r.fail(n[k], std::string("a fact goal takes no '") + k + "'");
       g.kind = GoalKind::Fact;
       g.fact = r.string(n["fact"], "goal fact");
@@ -584,9 +584,18 @@ class Loader {
       g.subject = r.string(n["object"], "goal object");
       const Object* o = p.findObject(g.subject);
       if (!o) r.fail(n["object"], "goal names unknown object '" + g.subject + "'");
-      if (!n["in"]) r.fail(n, "goal for object '" + g.subject + "' needs 'in: <region or container>'");
       for (const char* k : {"at", "tolerance"})
         if (n[k]) r.fail(n[k], std::string("an object goal takes no '") + k + "'");
+      if (n["in"] && n["on"]) r.fail(n, "an object goal takes either 'in' or 'on', not both");
+      if (n["on"]) {
+        g.kind = GoalKind::ObjectOn;
+        g.target = r.string(n["on"], "goal support object");
+        if (!p.findObject(g.target)) r.fail(n["on"], "goal names unknown object '" + g.target + "' to stand on");
+        if (g.target == g.subject) r.fail(n["on"], "object '" + g.subject + "' cannot stand on itself");
+        p.goals.push_back(g);
+        return;
+      }
+      if (!n["in"]) r.fail(n, "goal for object '" + g.subject + "' needs 'in: <region or container>' or 'on: <object>'");
       g.target = r.string(n["in"], "goal target");
       const Container* c = p.findContainer(g.target);
       if (!c && !p.findRegion(g.target)) r.fail(n["in"], "goal names unknown region or container '" + g.target + "'");
@@ -596,6 +605,7 @@ class Loader {
     } else {
       g.subject = r.string(n["robot"], "goal robot");
       if (!p.findRobot(g.subject)) r.fail(n["robot"], "goal names unknown robot '" + g.subject + "'");
+      if (n["on"]) r.fail(n["on"], "a robot goal takes no 'on'");
       if (n["in"] && n["at"]) r.fail(n, "a robot goal takes either 'in' or 'at', not both");
       if (n["in"]) {
         g.kind = GoalKind::RobotIn;

@@ -39,6 +39,7 @@ std::string poseText(const Isometry3d& X) {
 std::string goalText(const Goal& g) {
   switch (g.kind) {
     case GoalKind::ObjectIn: return g.subject + " in " + g.target;
+    case GoalKind::ObjectOn: return g.subject + " on " + g.target;
     case GoalKind::RobotIn: return g.subject + " in " + g.target;
     case GoalKind::RobotAt:
       return g.subject + " at (" + fmt(g.pose_xyt.x()) + ", " + fmt(g.pose_xyt.y()) + ", " + fmt(g.pose_xyt.z()) +
@@ -51,6 +52,7 @@ std::string goalText(const Goal& g) {
 const char* goalKind(GoalKind k) {
   switch (k) {
     case GoalKind::ObjectIn: return "object_in";
+    case GoalKind::ObjectOn: return "object_on";
     case GoalKind::RobotIn: return "robot_in";
     case GoalKind::RobotAt: return "robot_at";
     case GoalKind::Fact: return "fact";

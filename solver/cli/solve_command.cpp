@@ -73,6 +73,7 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
   so.time_limit_s = options.time_limit_s;
   so.max_horizon = options.max_horizon;
   so.smooth = !options.no_smooth;
+  so.improve_cost = options.improve;
   if (options.verbosity >= 2) so.log = [&err](const std::string& line) { err << "weave: " << line << "\n"; };
   SolveResult result;
   try {

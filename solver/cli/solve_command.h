@@ -16,6 +16,7 @@ struct SolveCommandOptions {
   int max_horizon = 40;
   bool json = false;  // print the result (plan and statistics) as JSON
   bool no_smooth = false;  // --no-smooth: keep the planner's paths (still timed)
+  bool improve = false;  // --improve: search for cheaper plans of as many steps (SolverOptions::improve_cost)
   int verbosity = 1;
 };
 

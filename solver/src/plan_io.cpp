@@ -33,6 +33,7 @@ Fields fieldsOf(ActionType type) {
     case ActionType::Transfer: return {true, true, false, true, false, false, false, true};
     case ActionType::Place: return {true, true, true, true, true, true, false, false};
     case ActionType::Push: return {true, false, true, false, true, true, true, false};
+    case ActionType::Handover: return {true, true, false, true, true, true, false, false};  // and "giver"
   }
   return {};
 }
@@ -65,6 +66,7 @@ ojson actionToJson(const PlanAction& a, std::size_t index) {
   j["type"] = toString(a.type);
   j["step"] = a.step;
   j["robot"] = a.robot;
+  if (a.type == ActionType::Handover) j["giver"] = a.giver;
   if (f.object) j["object"] = a.object;
   if (f.grasp) j["grasp"] = a.grasp;
   if (f.placement) j["placement"] = a.placement;
@@ -87,6 +89,16 @@ ojson actionToJson(const PlanAction& a, std::size_t index) {
       }
       j["trajectory"] = std::move(samples);
     }
+  }
+  if (!a.joint_path.empty()) {  // fixed-base arms
+    ojson path = ojson::array();
+    for (std::size_t k = 0; k < a.joint_path.size(); ++k) {
+      ojson q = ojson::array();
+      for (Eigen::Index d = 0; d < a.joint_path[k].size(); ++d)
+        q.push_back(finite(a.joint_path[k][d], what + " joint_path[" + std::to_string(k) + "]"));
+      path.push_back(std::move(q));
+    }
+    j["joint_path"] = std::move(path);
   }
   j["cost"] = finite(a.cost, what + " cost");
   return j;
@@ -292,9 +304,10 @@ class Reader {
 };
 
 ActionType parseType(const Reader& r, const std::string& s, const std::string& where) {
-  for (ActionType t : {ActionType::Transit, ActionType::Pick, ActionType::Transfer, ActionType::Place, ActionType::Push})
+  for (ActionType t : {ActionType::Transit, ActionType::Pick, ActionType::Transfer, ActionType::Place, ActionType::Push,
+                       ActionType::Handover})
     if (s == toString(t)) return t;
-  r.fail(where, "unknown action type '" + s + "' (expected transit, pick, transfer, place or push)");
+  r.fail(where, "unknown action type '" + s + "' (expected transit, pick, transfer, place, push or handover)");
 }
 
 PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
@@ -311,6 +324,10 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
   };
   a.step = static_cast<int>(r.integer(j, "step", where, 0, std::numeric_limits<int>::max()));
   a.robot = r.string(j, "robot", where);
+  if (a.type == ActionType::Handover) {
+    known.insert("giver");
+    a.giver = r.string(j, "giver", where);
+  }
   a.cost = r.number(j, "cost", where);
   if (optional(f.object, "object")) a.object = r.string(j, "object", where);
   // Grasp and placement labels are informational: optional on input.
@@ -335,6 +352,16 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
         a.trajectory.t_s.push_back(v[0]);
         a.trajectory.q.push_back(Eigen::Vector3d(v[1], v[2], v[3]));
       }
+    }
+  }
+  known.insert("joint_path");
+  if (j.contains("joint_path")) {  // fixed-base arms: full configurations
+    const json& p = j.at("joint_path");
+    if (!p.is_array() || p.empty() || !p[0].is_array() || p[0].empty())
+      r.fail(where, "field 'joint_path' must be a non-empty array of joint configurations, got " + Reader::describe(p));
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const std::vector<double> v = r.numbers(p[k], p[0].size(), "joint_path[" + std::to_string(k) + "]", where);
+      a.joint_path.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
     }
   }
   r.checkKeys(j, where, known);
@@ -470,6 +497,7 @@ const char* toString(ActionType type) {
     case ActionType::Transfer: return "transfer";
     case ActionType::Place: return "place";
     case ActionType::Push: return "push";
+    case ActionType::Handover: return "handover";
   }
   return "unknown";
 }
@@ -565,6 +593,21 @@ std::string planToText(const Plan& plan) {
     std::ostringstream line;
     line << std::setw(width) << i << "  step " << a.step << "  " << std::left << std::setw(8) << toString(a.type)
          << std::right << "  " << a.robot << "  ";
+    if (!a.joint_path.empty()) {  // fixed-base arms: joint space
+      if (a.type == ActionType::Transit || a.type == ActionType::Transfer) {
+        double rad = 0;
+        for (std::size_t k = 1; k < a.joint_path.size(); ++k) rad += (a.joint_path[k] - a.joint_path[k - 1]).norm();
+        line << (a.type == ActionType::Transfer ? a.object + "  " : "") << a.joint_path.size() << " joint waypoints, "
+             << fixed(rad, 2) << " rad";
+      } else {
+        line << a.object;
+        if (!a.grasp.empty()) line << " grasp " << a.grasp;
+        line << " at " << xyz(a.X_WO);
+        if (!a.placement.empty() && a.type == ActionType::Place) line << " placement " << a.placement;
+      }
+      out << line.str() << "\n";
+      continue;
+    }
     switch (a.type) {
       case ActionType::Transit:
         line << a.path.size() << (a.path.size() == 1 ? " waypoint, " : " waypoints, ") << fixed(pathLength(a.path), 2)
@@ -585,6 +628,9 @@ std::string planToText(const Plan& plan) {
         line << a.object << " at " << xyz(a.X_WO);
         if (!a.placement.empty()) line << " placement " << a.placement;
         line << " from base " << xyt(a.base);
+        break;
+      case ActionType::Handover:
+        line << a.object << " from " << a.giver << " at " << xyz(a.X_WO) << " from base " << xyt(a.base);
         break;
       case ActionType::Push:
         line << a.object << " " << xyz(a.X_WO) << " -> " << xyz(a.X_WO_to);

@@ -1,6 +1,7 @@
 #include "weave/solver/refinement_loop.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <tuple>
@@ -166,24 +167,19 @@ LoopResult runRefinementLoop(const encoder::DiscreteTask& task, MotionOracle& or
     result.reason = "time limit reached " + where;
     return result;
   };
-  for (int k = enc.lowerBound(); k <= options.max_horizon;) {
-    if (Clock::now() >= options.deadline) return timeLimit("at horizon " + std::to_string(k));
-    const encoder::SolveOutcome outcome = enc.solve(k, options.deadline);
-    sync();
-    stats.horizon = k;
-    if (outcome.status == encoder::SolveStatus::Timeout) return timeLimit("at horizon " + std::to_string(k));
-    if (outcome.status == encoder::SolveStatus::Unsat) {
-      log("horizon " + std::to_string(k) + ": no candidate");
-      ++k;
-      continue;
-    }
+  enum class Checked { Valid, Learned, TimedOut };
+  // Refines one candidate; when every motion holds, its paths go to `paths`, else what it taught
+  // goes to the encoder.
+  auto refineCandidate = [&](const encoder::DiscretePlan& plan, int k, Clock::time_point deadline,
+                             std::vector<std::vector<Eigen::Vector3d>>& paths) {
     ++stats.candidates;
-    Refinement ref = refiner.refine(outcome.plan, options.deadline);
-    if (ref.timed_out) return timeLimit("while refining candidate " + std::to_string(stats.candidates));
+    Refinement ref = refiner.refine(plan, deadline);
+    if (ref.timed_out) return Checked::TimedOut;
     const int learned = static_cast<int>(ref.blocks.size() + ref.conflicts.size());
     stats.learned_per_candidate.push_back(learned);
     log("horizon " + std::to_string(k) + ": candidate " + std::to_string(stats.candidates) + " with " +
-        std::to_string(outcome.plan.steps.size()) + " steps, " + std::to_string(learned) + " constraints learned");
+        std::to_string(plan.steps.size()) + " steps, cost " + std::to_string(plan.cost) + ", " +
+        std::to_string(learned) + " constraints learned");
     if (options.log && options.verbose_learning) {
       for (const auto& b : ref.blocks) {
         std::string line = "  learned: motion " + std::to_string(b.from) + " -> " + std::to_string(b.to);
@@ -198,15 +194,85 @@ LoopResult runRefinementLoop(const encoder::DiscreteTask& task, MotionOracle& or
             task.objects[c.placed.object].name + "@p" + std::to_string(c.placed.placement));
     }
     if (learned == 0) {
-      result.status = LoopStatus::Found;
-      result.plan = outcome.plan;
-      result.paths = std::move(ref.paths);
-      return result;
+      paths = std::move(ref.paths);
+      return Checked::Valid;
     }
     for (const auto& b : ref.blocks) enc.addMotionBlock(b);
     for (const auto& b : ref.extra_blocks) enc.addMotionBlock(b);
     for (const auto& c : ref.conflicts) enc.addConfigConflict(c);
     sync();
+    return Checked::Learned;
+  };
+
+  for (int k = enc.lowerBound(); k <= options.max_horizon;) {
+    if (Clock::now() >= options.deadline) return timeLimit("at horizon " + std::to_string(k));
+    const encoder::SolveOutcome outcome = enc.solve(k, options.deadline);
+    sync();
+    stats.horizon = k;
+    if (outcome.status == encoder::SolveStatus::Timeout) return timeLimit("at horizon " + std::to_string(k));
+    if (outcome.status == encoder::SolveStatus::Unsat) {
+      log("horizon " + std::to_string(k) + ": no candidate");
+      ++k;
+      continue;
+    }
+    const Checked checked = refineCandidate(outcome.plan, k, options.deadline, result.paths);
+    if (checked == Checked::TimedOut) return timeLimit("while refining candidate " + std::to_string(stats.candidates));
+    if (checked == Checked::Learned) continue;
+    result.status = LoopStatus::Found;
+    result.plan = outcome.plan;
+    if (!options.improve_cost) return result;
+
+    // Anytime improvement at horizon k: the best valid plan so far is always the answer.
+    CostImprovement& ci = result.cost;
+    ci.attempted = true;
+    ci.first_cost = ci.final_cost = outcome.plan.cost;
+    std::int64_t best_scaled = outcome.scaled_cost;
+    const Clock::time_point start = Clock::now();
+    const auto budget = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(std::clamp(options.improve_budget_s, 0.0, 1e7)));
+    const Clock::time_point stop = budget >= options.deadline - start ? options.deadline : start + budget;
+    auto why = [&] { return stop < options.deadline ? "improvement budget" : "deadline"; };
+    for (;;) {
+      if (Clock::now() >= stop) {
+        ci.stopped = why();
+        break;
+      }
+      const encoder::SolveOutcome better = enc.solveWithCostBelow(k, best_scaled, stop);
+      sync();
+      log("horizon " + std::to_string(k) + ": cost below " + std::to_string(best_scaled * encoder::kCostResolution) +
+          ": " + (better.status == encoder::SolveStatus::Sat ? "candidate" : better.status == encoder::SolveStatus::Unsat ? "none" : "timeout") +
+          " (" + std::to_string(better.solve_time_s) + " s, " + std::to_string(enc.stats().cost_literals) + " cost literals)");
+      if (better.status == encoder::SolveStatus::Timeout) {
+        ci.stopped = why();
+        break;
+      }
+      if (better.status == encoder::SolveStatus::Unsat) {
+        ci.proven_optimal = true;
+        ci.stopped = "optimal";
+        break;
+      }
+      ++ci.candidates;
+      std::vector<std::vector<Eigen::Vector3d>> paths;
+      const Checked c = refineCandidate(better.plan, k, stop, paths);
+      if (c == Checked::TimedOut) {
+        ci.stopped = Clock::now() >= stop ? why() : "motion timeout";
+        break;
+      }
+      if (c == Checked::Learned) continue;
+      ++ci.improvements;
+      best_scaled = better.scaled_cost;
+      result.plan = better.plan;
+      result.paths = std::move(paths);
+      ci.final_cost = better.plan.cost;
+    }
+    ci.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+    sync();
+    log("cost: first " + std::to_string(ci.first_cost) + ", final " + std::to_string(ci.final_cost) + " after " +
+        std::to_string(ci.improvements) + " improvements (" + std::to_string(ci.candidates) + " candidates, " +
+        std::to_string(ci.time_s) + " s); " +
+        (ci.proven_optimal ? "cost-optimal among plans of " + std::to_string(k) + " steps"
+                           : "stopped by the " + ci.stopped));
+    return result;
   }
   result.status = LoopStatus::NoPlanInHorizon;
   result.reason = "no plan with at most " + std::to_string(options.max_horizon) + " steps";

@@ -1,12 +1,15 @@
 #include "weave/solver/solver.h"
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
+#include "arm_oracle.h"
 #include "free_space_oracle.h"
+#include "multi_robot_solver.h"
 #include "weave/solver/refinement_loop.h"
 
 namespace weave {
@@ -183,6 +186,8 @@ const char* toString(SolveStatus status) {
 }
 
 SolveResult solve(const Problem& problem, const SolverOptions& options) {
+  if (problem.robots.size() > 1) return solveMultiRobot(problem, options);  // multi_robot_solver.h
+  if (placement_graph::isArmProblem(problem)) return solveArm(problem, options);  // arm_oracle.h
   const Clock::time_point t0 = Clock::now();
   const Clock::time_point deadline =
       t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
@@ -224,6 +229,8 @@ SolveResult solve(const Problem& problem, const SolverOptions& options) {
   loop_options.deadline = deadline;
   loop_options.encoder = options.encoder;
   loop_options.log = options.log;
+  loop_options.improve_cost = options.improve_cost;
+  loop_options.improve_budget_s = std::min(options.improve_budget_s, 0.25 * options.time_limit_s);
   const LoopResult loop = runRefinementLoop(graph.task, oracle, loop_options, stats);
   switch (loop.status) {
     case LoopStatus::TimeLimit:

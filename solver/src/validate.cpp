@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include "weave/geometry/inverse_kinematics.h"
 #include "weave/problem/problem_scene.h"
 
 namespace weave {
@@ -298,13 +299,154 @@ class Validator {
     return std::nullopt;
   }
 
+  // ---- fixed-base arms: joint-space paths, the held object attached to the hand link (the
+  // parent of the link named "*_grasptarget"; docs/arms.md) ----
+
+  int handLink(int r) const {
+    const geometry::RobotModel& m = *p_.robots[r].model;
+    const std::string suffix = "_grasptarget";
+    for (std::size_t l = 0; l < m.links().size(); ++l) {
+      const std::string& n = m.links()[l].name;
+      if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        const int j = m.links()[l].parent_joint;
+        return j >= 0 ? m.joints()[j].parent_link : static_cast<int>(l);
+      }
+    }
+    return static_cast<int>(m.links().size()) - 1;
+  }
+
+  Isometry3d handPose(int r, const Eigen::VectorXd& q) const { return p_.robots[r].model->forwardKinematics(q)[handLink(r)]; }
+
+  void setArm(int r, const Eigen::VectorXd& q) {
+    RobotState& s = robots_[r];
+    s.q = q;
+    ps_.scene.setRobotConfiguration(s.id, q);
+    if (s.held >= 0) setObjectPose(s.held, handPose(r, q) * s.X_BO);
+  }
+
+  std::optional<Violation> armConfig(int r, const Eigen::VectorXd& q, const std::string& what) const {
+    const geometry::RobotModel& m = *p_.robots[r].model;
+    if (q.size() != m.numDofs())
+      return Violation{what + " has " + std::to_string(q.size()) + " joint values, the robot has " + std::to_string(m.numDofs())};
+    if (!q.allFinite()) return Violation{what + " is not finite"};
+    if (!m.withinLimits(q, 1e-6)) return Violation{what + " is outside the joint limits"};
+    return std::nullopt;
+  }
+
+  std::optional<Violation> atArmConfig(int r, const PlanAction& a) const {
+    if (a.joint_path.size() != 1) return Violation{"an arm's pick or place needs joint_path with its one configuration"};
+    if (auto v = armConfig(r, a.joint_path[0], "joint_path[0]")) return v;
+    const double d = (a.joint_path[0] - robots_[r].q).cwiseAbs().maxCoeff();
+    if (d > kSameTolerance) return Violation{"the configuration is not where the arm is (" + fmt(d, 4) + " rad away)"};
+    return std::nullopt;
+  }
+
+  // The hand at its configuration holds X_BO where the object is (IK tolerance: 1 mm, 0.005 rad).
+  std::optional<Violation> handAt(int r, const Isometry3d& X_BO, const Isometry3d& X_WO) const {
+    const Isometry3d X = handPose(r, robots_[r].q) * X_BO;
+    const double dp = (X.translation() - X_WO.translation()).norm();
+    const double da = rotationAngle(X.linear(), X_WO.linear());
+    if (dp > 1e-3 || da > 5e-3)
+      return Violation{"the hand holds X_BO at " + xyz(X) + ", " + fmt(dp * 1000, 1) + " mm and " + fmt(da, 4) +
+                       " rad from X_WO " + xyz(X_WO)};
+    return std::nullopt;
+  }
+
+  std::optional<Violation> moveArm(int r, const std::vector<Eigen::VectorXd>& path) {
+    if (path.empty()) return Violation{"empty joint_path"};
+    for (std::size_t i = 0; i < path.size(); ++i)
+      if (auto v = armConfig(r, path[i], "joint_path[" + std::to_string(i) + "]")) return v;
+    const double d0 = (path.front() - robots_[r].q).cwiseAbs().maxCoeff();
+    if (d0 > kSameTolerance) return Violation{"the joint path starts " + fmt(d0, 4) + " rad from where the arm is"};
+    setArm(r, path.front());
+    if (auto v = robotState(r)) return Violation{"at waypoint 0, " + v->message};
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const Eigen::VectorXd& a = path[i];
+      const Eigen::VectorXd& b = path[i + 1];
+      const double n = std::max(1.0, std::ceil((b - a).cwiseAbs().maxCoeff() / options_.step_rad));
+      const long long steps = static_cast<long long>(n);
+      for (long long k = 1; k <= steps; ++k) {
+        const double t = static_cast<double>(k) / n;
+        setArm(r, a + t * (b - a));
+        if (auto v = robotState(r))
+          return Violation{"at waypoint " + std::to_string(i) + " + " + fmt(t, 2) + " of the segment, " + v->message};
+      }
+    }
+    setArm(r, path.back());
+    return std::nullopt;
+  }
+
+  bool restsOnObject(int o, const Isometry3d& X_WO) const {
+    for (std::size_t o2 = 0; o2 < p_.objects.size(); ++o2)
+      if (static_cast<int>(o2) != o && holderOf(static_cast<int>(o2)) < 0 &&
+          objectOn(p_.objects[o], X_WO, p_.objects[o2], poses_[o2]))
+        return true;
+    return false;
+  }
+
+  std::optional<Violation> applyArm(int r, const PlanAction& a) {
+    RobotState& s = robots_[r];
+    if (arm_ready_.size() < robots_.size()) arm_ready_.resize(robots_.size(), 0);
+    if (!arm_ready_[r]) {
+      geometry::allowCoupledFingers(ps_.scene, s.id);
+      arm_ready_[r] = 1;
+    }
+    int o = -1;
+    if (a.type != ActionType::Transit) {
+      o = objectIndex(a.object);
+      if (o < 0) return Violation{"unknown object '" + a.object + "'"};
+    }
+    switch (a.type) {
+      case ActionType::Transit:
+        if (s.held >= 0) return Violation{"the robot holds " + p_.objects[s.held].name};
+        return moveArm(r, a.joint_path);
+      case ActionType::Transfer:
+        if (s.held != o) return Violation{"the robot does not hold " + p_.objects[o].name};
+        if (!samePose(a.X_BO, s.X_BO)) return Violation{"X_BO " + xyz(a.X_BO) + " is not the carried pose of the pick"};
+        return moveArm(r, a.joint_path);
+      case ActionType::Pick: {
+        if (s.held >= 0) return Violation{"the robot holds " + p_.objects[s.held].name};
+        if (const int h = holderOf(o); h >= 0) return Violation{p_.objects[o].name + " is held by " + p_.robots[h].name};
+        if (!finitePose(a.X_WO) || !finitePose(a.X_BO)) return Violation{"X_WO or X_BO is not finite"};
+        if (!samePose(a.X_WO, poses_[o]))
+          return Violation{p_.objects[o].name + " is not at X_WO " + xyz(a.X_WO) + ": it is at " + xyz(poses_[o])};
+        if (auto v = atArmConfig(r, a)) return v;
+        if (auto v = handAt(r, a.X_BO, poses_[o])) return v;
+        for (std::size_t o2 = 0; o2 < p_.objects.size(); ++o2)
+          if (static_cast<int>(o2) != o && holderOf(static_cast<int>(o2)) < 0 &&
+              objectOn(p_.objects[o2], poses_[o2], p_.objects[o], poses_[o]))
+            return Violation{p_.objects[o2].name + " stands on " + p_.objects[o].name};
+        hold(r, o, a.X_BO, a.grasp);
+        setArm(r, s.q);
+        if (auto v = collides(objectBody(o))) return Violation{"once held, " + v->message};
+        return std::nullopt;
+      }
+      case ActionType::Place: {
+        if (s.held != o) return Violation{"the robot does not hold " + p_.objects[o].name};
+        if (!samePose(a.X_BO, s.X_BO)) return Violation{"X_BO " + xyz(a.X_BO) + " is not the carried pose of the pick"};
+        if (!finitePose(a.X_WO)) return Violation{"X_WO is not finite"};
+        if (auto v = atArmConfig(r, a)) return v;
+        if (auto v = handAt(r, a.X_BO, a.X_WO)) return v;
+        release(r);
+        setObjectPose(o, a.X_WO);
+        if (auto v = outsideFloor(objectBody(o))) return Violation{"placed at X_WO, " + v->message};
+        if (auto v = penetrates(objectBody(o))) return Violation{"placed at X_WO, " + v->message};
+        if (!rests(o, a.X_WO) && !restsOnObject(o, a.X_WO))
+          return Violation{p_.objects[o].name + " at " + xyz(a.X_WO) +
+                           " does not rest on the floor, a region, a container or another object"};
+        return std::nullopt;
+      }
+      case ActionType::Push: return Violation{"an arm does not push"};
+      case ActionType::Handover: return Violation{"arms do not hand over yet"};
+    }
+    return Violation{"unknown action type"};
+  }
+
   std::optional<Violation> apply(const PlanAction& a) {
     const int r = robotIndex(a.robot);
     if (r < 0) return Violation{"unknown robot '" + a.robot + "'"};
     const Robot& robot = p_.robots[r];
-    if (robot.model->baseType() != geometry::BaseType::Planar)
-      return Violation{"robot '" + robot.name +
-                       "' has a fixed base: plans are validated for planar-base robots only"};
+    if (robot.model->baseType() != geometry::BaseType::Planar) return applyArm(r, a);
     RobotState& s = robots_[r];
     int o = -1;
     if (a.type != ActionType::Transit) {
@@ -384,6 +526,34 @@ class Validator {
         if (auto v = robotState(r)) return Violation{"at the push base, " + v->message};
         if (auto v = withinReach(r, o, "push it")) return v;
         return sweep(o, a.X_WO, a.X_WO_to);
+      }
+
+      case ActionType::Handover: {
+        // The taker (robot r) takes o from the giver: both stand where they are, the giver holds
+        // o at X_WO, and the taker's grasp at its base puts o at the same pose (the grasps meet).
+        const int gv = robotIndex(a.giver);
+        if (gv < 0) return Violation{"unknown giver '" + a.giver + "'"};
+        if (gv == r) return Violation{"robot '" + a.robot + "' hands " + p_.objects[o].name + " to itself"};
+        if (robots_[gv].held != o) return Violation{"the giver " + a.giver + " does not hold " + p_.objects[o].name};
+        if (auto v = needsEmptyHands()) return v;
+        if (auto v = atCurrentBase()) return v;
+        if (!finitePose(a.X_WO) || !finitePose(a.X_BO)) return Violation{"X_WO or X_BO is not finite"};
+        if (!samePose(a.X_WO, poses_[o]))
+          return Violation{p_.objects[o].name + " is not at X_WO " + xyz(a.X_WO) + ": the giver holds it at " + xyz(poses_[o])};
+        const Isometry3d X_WO_taker = geometry::poseFromPlanar(a.base.x(), a.base.y(), a.base.z()) * a.X_BO;
+        if (!samePose(X_WO_taker, poses_[o]))
+          return Violation{"the grasps do not meet: the taker's grasp holds " + p_.objects[o].name + " at " + xyz(X_WO_taker) +
+                           ", the giver's at " + xyz(poses_[o])};
+        const Object& obj = p_.objects[o];
+        if (static_cast<int>(obj.hands) > robot.hands)
+          return Violation{obj.name + " needs " + std::to_string(static_cast<int>(obj.hands)) + " hands, the taker has " +
+                           std::to_string(robot.hands)};
+        if (auto v = withinReach(r, o, "take it")) return v;
+        release(gv);
+        hold(r, o, a.X_BO, a.grasp);
+        if (auto v = collides(objectBody(o))) return Violation{"once taken, " + v->message};
+        if (auto v = robotState(gv)) return Violation{"the giver, " + v->message};
+        return std::nullopt;
       }
     }
     return Violation{"unknown action type"};
@@ -472,6 +642,13 @@ class Validator {
           return Violation{g.subject + " is not in " + g.target + " (it is at " + xyz(poses_[o]) + ")"};
         return std::nullopt;
       }
+      case GoalKind::ObjectOn: {
+        const int o = objectIndex(g.subject), b = objectIndex(g.target);
+        if (o < 0 || b < 0) return Violation{"unknown object '" + (o < 0 ? g.subject : g.target) + "'"};
+        if (!objectOn(p_.objects[o], poses_[o], p_.objects[b], poses_[b]))
+          return Violation{g.subject + " is not on " + g.target + " (they are at " + xyz(poses_[o]) + " and " + xyz(poses_[b]) + ")"};
+        return std::nullopt;
+      }
       case GoalKind::RobotAt:
       case GoalKind::RobotIn: {
         const int r = robotIndex(g.subject);
@@ -503,6 +680,7 @@ class Validator {
   ProblemScene ps_;
   std::vector<RobotState> robots_;
   std::vector<Isometry3d> poses_;  // current object poses (held objects: their carried pose)
+  std::vector<char> arm_ready_;    // per robot: coupled fingers allowed (arms)
 };
 
 }  // namespace

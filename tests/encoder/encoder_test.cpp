@@ -181,6 +181,30 @@ class Simulator {
     return -1;
   }
 
+  // The least cost of a plan of at most k steps, or -1 if there is none (Bellman-Ford over the
+  // states, k rounds, staying put allowed).
+  double minCost(int k) const {
+    std::map<SimState, double> cur{{initial(), 0.0}};
+    const std::vector<DiscreteStep> steps = allSteps();
+    for (int d = 0; d < k; ++d) {
+      std::map<SimState, double> next = cur;
+      for (const auto& [s, c] : cur)
+        for (const DiscreteStep& st : steps) {
+          double cost = c;
+          std::string why;
+          if (auto n = apply(s, st, cost, why)) {
+            auto it = next.find(*n);
+            if (it == next.end() || cost < it->second) next[*n] = cost;
+          }
+        }
+      cur = std::move(next);
+    }
+    double best = -1;
+    for (const auto& [s, c] : cur)
+      if (goal(s) && (best < 0 || c < best)) best = c;
+    return best;
+  }
+
   // Whether some plan of exactly k steps (no noops) reaches the goal.
   bool exactly(int k) const {
     std::set<SimState> layer{initial()};
@@ -875,6 +899,108 @@ TEST(Encoder, RandomTasksAgreeWithBreadthFirstSearch) {
   std::printf(" (-1: none within %d)\n", kMaxHorizon);
   EXPECT_GT(sat, 0);
   EXPECT_GT(unsat, 0);
+}
+
+// Tightening the cost bound at a horizon until Unsat ends at the cheapest plan of that many
+// steps, as Bellman-Ford over the simulator's states finds it. Every plan on the way is valid,
+// strictly cheaper than the one before, and within its bound. Motion costs are Manhattan
+// distances between grid points (a metric: a Go detour never pays, so the gated detours of the
+// encoder lose no cheaper plan) and access and push costs multiples of 0.5 (exact at the
+// resolution).
+TEST(Encoder, CostBoundsReachTheCheapestPlanOfEachHorizon) {
+  const int kMaxHorizon = 4, kTasks = 40;
+  std::mt19937 rng(20261214);
+  int improved = 0, optimal = 0;
+  for (int task_i = 0; task_i < kTasks; ++task_i) {
+    std::vector<MotionBlock> blocks;
+    DiscreteTask task = randomTask(rng, blocks);
+    const int nc = task.num_configs;
+    std::vector<std::pair<int, int>> at;
+    for (int c = 0; c < nc; ++c)
+      at.push_back({std::uniform_int_distribution<int>(0, 4)(rng), std::uniform_int_distribution<int>(0, 4)(rng)});
+    for (int i = 0; i < nc; ++i)
+      for (int j = 0; j < nc; ++j)
+        task.motion_cost[static_cast<std::size_t>(i * nc + j)] =
+            std::abs(at[i].first - at[j].first) + std::abs(at[i].second - at[j].second);
+    const Simulator sim(task, blocks);
+    Session r(task);
+    for (const MotionBlock& b : blocks) r.enc->addMotionBlock(b);
+    for (int k = 0; k <= kMaxHorizon; ++k) {
+      const double expected = sim.minCost(k);
+      SolveOutcome o = r.solve(k);
+      ASSERT_EQ(o.status == SolveStatus::Sat, expected >= 0) << "task " << task_i << " horizon " << k;
+      if (o.status != SolveStatus::Sat) continue;
+      if (r.enc->stats().cost_bounds == 0) {
+        EXPECT_EQ(r.enc->stats().cost_literals, 0);  // none before a bound
+      }
+      double last = o.plan.cost;
+      for (int round = 0;; ++round) {
+        ASSERT_LT(round, 100) << "task " << task_i << ": the bound does not tighten";
+        ASSERT_TRUE(sim.check(o.plan)) << "task " << task_i << " horizon " << k << " round " << round;
+        EXPECT_NEAR(static_cast<double>(o.scaled_cost) * kCostResolution, o.plan.cost, 1e-9);
+        const std::int64_t bound = o.scaled_cost;
+        const SolveOutcome next = r.enc->solveWithCostBelow(k, bound, later());
+        ASSERT_NE(next.status, SolveStatus::Timeout);
+        if (next.status == SolveStatus::Unsat) break;
+        EXPECT_LT(next.scaled_cost, bound) << "task " << task_i << " horizon " << k;
+        EXPECT_LT(next.plan.cost, last);
+        last = next.plan.cost;
+        o = next;
+        ++improved;
+      }
+      EXPECT_NEAR(last, expected, 1e-9) << "task " << task_i << " horizon " << k;
+      ++optimal;
+      // The bounds hold only under their own assumptions: the plain solve still finds a plan.
+      EXPECT_EQ(r.solve(k).status, SolveStatus::Sat);
+    }
+  }
+  std::printf("[ info   ] %d horizons proven cost-optimal, %d improvements on the way\n", optimal, improved);
+  EXPECT_GT(optimal, 20);
+  EXPECT_GT(improved, 5);
+}
+
+// Cost literals exist only once a bound is asked for; a bound of 0 (nothing is cheaper) and a
+// bound below a plan with zero cost steps are Unsat; negative costs are refused then.
+TEST(Encoder, CostBoundsAreOptInAndCheckTheirInput) {
+  Builder b;
+  const int o = b.object(3, 0, {2});
+  const int a0 = b.access(o, 0, 0, 1.0), a1 = b.access(o, 1, 0, 0.25), a2 = b.access(o, 2, 0, 2.0);
+  (void)a0;
+  (void)a1;
+  (void)a2;
+  b.t.motion_cost.assign(static_cast<std::size_t>(b.t.num_configs * b.t.num_configs), 0.5);
+  for (int c = 0; c < b.t.num_configs; ++c) b.t.motion_cost[static_cast<std::size_t>(c * b.t.num_configs + c)] = 0;
+  Session r(b.t);
+  const SolveOutcome first = r.solve(1);
+  ASSERT_EQ(first.status, SolveStatus::Sat);
+  EXPECT_EQ(r.enc->stats().cost_literals, 0);
+  // 0 -> a0 (0.5) pick (1.0), transfer (0.5), place (2.0).
+  EXPECT_DOUBLE_EQ(first.plan.cost, 4.0);
+  const std::int64_t four = scaledCost(4.0);
+  EXPECT_EQ(first.scaled_cost, four);
+  EXPECT_EQ(r.enc->solveWithCostBelow(1, four, later()).status, SolveStatus::Unsat);
+  EXPECT_GT(r.enc->stats().cost_literals, 0);
+  EXPECT_EQ(r.enc->solveWithCostBelow(1, four + 1, later()).status, SolveStatus::Sat);
+  EXPECT_EQ(r.enc->solveWithCostBelow(1, 0, later()).status, SolveStatus::Unsat);
+  // Two steps via placement 1 cost more (0.5 + 1 + 0.5 + 0.25, then 0.25 + 0.5 + 2 = 5.0).
+  const SolveOutcome two = r.enc->solveWithCostBelow(2, four + 1, later());
+  ASSERT_EQ(two.status, SolveStatus::Sat);
+  EXPECT_EQ(two.plan.steps.size(), 1u);
+  EXPECT_EQ(r.enc->stats().cost_bounds, 4);
+  EXPECT_EQ(scaledCost(0.4 * kCostResolution), 0);
+  EXPECT_EQ(scaledCost(0.6 * kCostResolution), 1);
+  EXPECT_EQ(scaledCost(2.5), static_cast<std::int64_t>(std::llround(2.5 / kCostResolution)));
+  EXPECT_THROW(scaledCost(-1.0), std::invalid_argument);
+
+  DiscreteTask bad = b.t;
+  bad.accesses[1].cost = -0.5;
+  Session rb(bad);
+  EXPECT_EQ(rb.solve(1).status, SolveStatus::Sat);  // the default path does not look at costs
+  EXPECT_THROW(rb.enc->solveWithCostBelow(1, scaledCost(10.0), later()), std::invalid_argument);
+  bad = b.t;
+  bad.motion_cost[1] = std::nan("");
+  Session rn(bad);
+  EXPECT_THROW(rn.enc->solveWithCostBelow(1, scaledCost(10.0), later()), std::invalid_argument);
 }
 
 TEST(Encoder, RandomTasksWithoutNoopsAgreeWithExactLengthSearch) {

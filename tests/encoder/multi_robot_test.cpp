@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <random>
 #include <set>
@@ -224,6 +225,38 @@ class Simulator {
       }
     }
     return v;
+  }
+
+  // The least cost of a plan of at most k steps, or -1 (Bellman-Ford, staying put allowed). A
+  // state after a step must be valid, a stay too: the initial state (given, not checked) may
+  // only stay if a robot could stand still in it.
+  double minCost(int k) const {
+    std::map<State, double> cur{{initial(), 0.0}};
+    const std::vector<DiscreteStep> steps = allSteps();
+    DiscreteStep stand;
+    stand.kind = Kind::Go;
+    stand.config = initial().conf[0];
+    double ignored = 0;
+    std::string why;
+    const bool initial_valid = apply(initial(), stand, ignored, why).has_value();
+    for (int d = 0; d < k; ++d) {
+      std::map<State, double> next = cur;
+      if (d == 0 && !initial_valid) next.clear();
+      for (const auto& [s, c] : cur)
+        for (const DiscreteStep& st : steps) {
+          double cost = c;
+          std::string why;
+          if (auto n = apply(s, st, cost, why)) {
+            auto it = next.find(*n);
+            if (it == next.end() || cost < it->second) next[*n] = cost;
+          }
+        }
+      cur = std::move(next);
+    }
+    double best = -1;
+    for (const auto& [s, c] : cur)
+      if (goal(s) && (best < 0 || c < best)) best = c;
+    return best;
   }
 
   int shortest(int max_depth) const {
@@ -630,6 +663,48 @@ std::vector<MotionBlock> randomBlocks(const DiscreteTask& t, std::mt19937& rng, 
     out.push_back(b);
   }
   return out;
+}
+
+// With handovers, two robots and symbolic actions (and non-metric motion costs with non-zero
+// diagonals: several robots Go anywhere), tightening the cost bound until Unsat ends at the
+// simulator's cheapest plan of that many steps.
+TEST(MultiRobot, CostBoundsReachTheCheapestPlan) {
+  std::mt19937 rng(23);
+  int optimal = 0, improved = 0, handover_optima = 0, handover_plans = 0;
+  for (int i = 0; i < 60; ++i) {
+    const DiscreteTask task = randomTask(rng);
+    const std::vector<MotionBlock> blocks = randomBlocks(task, rng, 3);
+    const Simulator sim(task, blocks);
+    Session r(task, EncoderOptions{});
+    for (const MotionBlock& b : blocks) r.enc->addMotionBlock(b);
+    for (int k = 0; k <= 4; ++k) {
+      const double expected = sim.minCost(k);
+      SolveOutcome o = r.solve(k);
+      ASSERT_EQ(o.status == SolveStatus::Sat, expected >= 0) << "task " << i << " k " << k;
+      if (o.status != SolveStatus::Sat) continue;
+      for (int round = 0;; ++round) {
+        ASSERT_LT(round, 100) << "task " << i << ": the bound does not tighten";
+        ASSERT_TRUE(sim.check(o.plan)) << "task " << i << " k " << k << " round " << round;
+        for (const DiscreteStep& s : o.plan.steps) handover_plans += s.handover >= 0 ? 1 : 0;
+        // Per-term rounding of multiples of 0.1 and 0.25 is exact up to the doubles.
+        EXPECT_NEAR(static_cast<double>(o.scaled_cost) * kCostResolution, o.plan.cost, 1e-6);
+        const SolveOutcome next = r.enc->solveWithCostBelow(k, o.scaled_cost, later());
+        ASSERT_NE(next.status, SolveStatus::Timeout);
+        if (next.status == SolveStatus::Unsat) break;
+        EXPECT_LT(next.scaled_cost, o.scaled_cost) << "task " << i << " k " << k;
+        o = next;
+        ++improved;
+      }
+      EXPECT_NEAR(o.plan.cost, expected, 1e-6) << "task " << i << " k " << k;
+      ++optimal;
+      for (const DiscreteStep& s : o.plan.steps) handover_optima += s.handover >= 0 ? 1 : 0;
+    }
+  }
+  std::printf("[ info   ] %d horizons proven cost-optimal, %d improvements, handovers: %d in plans, %d in optima\n",
+              optimal, improved, handover_plans, handover_optima);
+  EXPECT_GT(optimal, 20);
+  EXPECT_GT(handover_plans, 0);
+  EXPECT_GT(improved, 5);
 }
 
 TEST(MultiRobot, RandomTasksAgreeWithBreadthFirstSearch) {

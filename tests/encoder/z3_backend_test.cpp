@@ -344,6 +344,131 @@ TEST(Z3Backend, RandomFormulasAgreeWithBruteForce) {
   }
 }
 
+// --- weighted bounds -------------------------------------------------------------------------
+
+// The smallest weighted sum over the assignments of 10 variables that satisfy `clauses`
+// (brute force), or -1 if none does.
+long long minWeightedSum(const std::vector<std::vector<Lit>>& clauses, const std::vector<Lit>& lits,
+                         const std::vector<int>& weights) {
+  auto on = [](unsigned m, const Lit& l) { return (((m >> l.var) & 1u) != 0) != l.negated; };
+  long long best = -1;
+  for (unsigned m = 0; m < (1u << 10); ++m) {
+    bool ok = true;
+    for (const auto& c : clauses) {
+      bool any = false;
+      for (const Lit& l : c) any = any || on(m, l);
+      ok = ok && any;
+    }
+    if (!ok) continue;
+    long long sum = 0;
+    for (std::size_t i = 0; i < lits.size(); ++i) sum += on(m, lits[i]) ? weights[i] : 0;
+    if (best < 0 || sum < best) best = sum;
+  }
+  return best;
+}
+
+// Tightening a guarded bound one fresh guard at a time reaches exactly the brute-force minimum
+// of the weighted sum: Sat at every bound >= it (with a model within the bound), Unsat below.
+TEST(Z3Backend, WeightedBoundsTightenToTheBruteForceMinimum) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coin(0, 1), var(0, 9), weight(0, 40);
+  for (int i = 0; i < 30; ++i) {
+    auto s = makeZ3Backend();
+    const std::vector<Lit> x = bools(*s, 10);
+    std::vector<std::vector<Lit>> clauses;
+    for (int c = 0; c < 8 + i / 3; ++c) {
+      std::vector<Lit> cl;
+      for (int j = 0; j < 3; ++j) cl.push_back(coin(rng) ? ~x[var(rng)] : x[var(rng)]);
+      s->addClause(cl);
+      clauses.push_back(cl);
+    }
+    std::vector<Lit> lits;
+    std::vector<int> weights;
+    for (int v = 0; v < 10; ++v) {
+      lits.push_back(coin(rng) ? ~x[v] : x[v]);
+      weights.push_back(weight(rng));
+    }
+    const long long expected = minWeightedSum(clauses, lits, weights);
+    int bound = 0;
+    for (int w : weights) bound += w;
+    int reached = -1;
+    for (int step = 0; step < 500; ++step) {
+      const Lit g = s->newBool("bound" + std::to_string(step));
+      s->addWeightedAtMost(lits, weights, bound, g);
+      const SmtResult r = s->solve({g}, later());
+      ASSERT_NE(r, SmtResult::Unknown);
+      if (r == SmtResult::Unsat) break;
+      int sum = 0;
+      for (std::size_t j = 0; j < lits.size(); ++j) sum += s->value(lits[j]) ? weights[j] : 0;
+      ASSERT_LE(sum, bound) << "formula " << i;
+      reached = sum;
+      bound = sum - 1;
+    }
+    EXPECT_EQ(reached, expected) << "formula " << i;
+    // Old guards no longer assumed: the formula itself is untouched by the bounds.
+    EXPECT_EQ(s->solve({}, later()), expected >= 0 ? SmtResult::Sat : SmtResult::Unsat);
+  }
+}
+
+TEST(Z3Backend, WeightedBoundEdgeCases) {
+  auto s = makeZ3Backend();
+  const Lit a = s->newBool("a"), b = s->newBool("b"), g = s->newBool("g"), h = s->newBool("h");
+  s->addClause({a, b});
+  s->addWeightedAtMost({a, b}, {3, 5}, 4, g);  // g -> not b
+  ASSERT_EQ(s->solve({g}, later()), SmtResult::Sat);
+  EXPECT_TRUE(s->value(a));
+  EXPECT_FALSE(s->value(b));
+  s->addWeightedAtMost({a, b}, {3, 5}, -1, h);  // h -> false
+  EXPECT_EQ(s->solve({h}, later()), SmtResult::Unsat);
+  EXPECT_EQ(s->solve({g, ~a}, later()), SmtResult::Unsat);
+  EXPECT_EQ(s->solve({~a}, later()), SmtResult::Sat);  // unguarded, b alone is fine
+  const Lit z = s->newBool("z");
+  s->addWeightedAtMost({a, b}, {0, 0}, 0, z);  // zero weights: always holds
+  EXPECT_EQ(s->solve({z, ~a}, later()), SmtResult::Sat);
+  EXPECT_THROW(s->addWeightedAtMost({a}, {-1}, 3, g), std::invalid_argument);
+  EXPECT_THROW(s->addWeightedAtMost({a, b}, {1}, 3, g), std::invalid_argument);
+  EXPECT_THROW(s->addWeightedAtMost({a, b}, {2000000000, 2000000000}, 3, g), std::overflow_error);
+  EXPECT_THROW(s->addWeightedAtMost({Lit{99, false}}, {1}, 3, g), std::out_of_range);
+  const std::string text = s->toSmtLib2({g});
+  EXPECT_NE(text.find("(set-logic QF_LIA)"), std::string::npos) << text;
+  EXPECT_NE(text.find("(assert (=> b2_g (<= (+ (ite b0_a 3 0) (ite b1_b 5 0)) 4)))"), std::string::npos) << text;
+}
+
+// The SMT-LIB2 text of a weighted bound, read by the z3 (and cvc5) binaries, agrees with the API
+// at the minimum and one below it.
+TEST(Z3Backend, WeightedBoundSmtLib2AgreesWithZ3Binary) {
+  if (!commandExists("z3")) GTEST_SKIP() << "no z3 binary on PATH";
+  const bool cvc5 = commandExists("cvc5");
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> coin(0, 1), var(0, 9), weight(1, 30);
+  for (int i = 0; i < 6; ++i) {
+    auto s = makeZ3Backend();
+    const std::vector<Lit> x = bools(*s, 10);
+    std::vector<std::vector<Lit>> clauses;
+    for (int c = 0; c < 10; ++c) {
+      std::vector<Lit> cl;
+      for (int j = 0; j < 3; ++j) cl.push_back(coin(rng) ? ~x[var(rng)] : x[var(rng)]);
+      s->addClause(cl);
+      clauses.push_back(cl);
+    }
+    std::vector<int> weights;
+    for (int v = 0; v < 10; ++v) weights.push_back(weight(rng));
+    const long long best = minWeightedSum(clauses, x, weights);
+    if (best < 0) continue;
+    for (long long bound : {best, best - 1}) {
+      const Lit g = s->newBool("g");
+      s->addWeightedAtMost(x, weights, static_cast<int>(bound), g);
+      const SmtResult api = s->solve({g}, later());
+      EXPECT_EQ(api, bound >= best ? SmtResult::Sat : SmtResult::Unsat);
+      const std::string text = s->toSmtLib2({g});
+      EXPECT_EQ(runOn("z3", text, "wz3_" + std::to_string(i)), answer(api)) << text;
+      if (cvc5) {
+        EXPECT_EQ(runOn("cvc5", text, "wcvc5_" + std::to_string(i)), answer(api)) << text;
+      }
+    }
+  }
+}
+
 TEST(Z3Backend, SmtLib2AgreesWithZ3AndCvc5) {
   if (!commandExists("z3")) GTEST_SKIP() << "no z3 binary on PATH";
   const bool cvc5 = commandExists("cvc5");

@@ -160,6 +160,131 @@ TEST(RefinementLoop, SidesOfABlockExtendItToOtherMotions) {
   EXPECT_EQ(blocked_queries, 1);
 }
 
+// The box (p0) may end at p1, p2 or p3; placing at p1 is cheapest (0.5) but its transfer is
+// impossible, p2 costs 3 and p3 costs 5; picking costs 1, and motions 0.25 each (config 0 is the
+// start, 1 picks, 2..4 place at p1..p3).
+DiscreteTask threeGoals() {
+  DiscreteTask t;
+  t.num_configs = 5;
+  t.start_config = 0;
+  t.objects.push_back({"box", 4, 0, {1, 2, 3}, 1, false});
+  t.accesses = {Access{0, 0, 0, 1, 1.0}, Access{0, 1, 0, 2, 0.5}, Access{0, 2, 0, 3, 3.0}, Access{0, 3, 0, 4, 5.0}};
+  t.motion_cost.assign(25, 0.25);
+  for (int c = 0; c < 5; ++c) t.motion_cost[static_cast<std::size_t>(c * 5 + c)] = 0.0;
+  return t;
+}
+
+MotionAnswer noTransferToP1(const MotionQuery& q) {
+  if (q.carried_object == 0 && q.to == 2) return MotionAnswer::blocked({});
+  return MotionAnswer::found();
+}
+
+TEST(RefinementLoop, CostImprovementEndsAtTheCheapestValidPlan) {
+  const DiscreteTask task = threeGoals();
+  // Without improvement: whatever valid plan comes first.
+  Scripted plain;
+  plain.script = noTransferToP1;
+  PlanStatistics plain_stats;
+  const LoopResult first = runRefinementLoop(task, plain, LoopOptions{}, plain_stats);
+  ASSERT_EQ(first.status, LoopStatus::Found);
+  EXPECT_FALSE(first.cost.attempted);
+  ASSERT_EQ(first.plan.steps.size(), 1u);
+
+  Scripted oracle;
+  oracle.script = noTransferToP1;
+  LoopOptions options;
+  options.improve_cost = true;
+  PlanStatistics stats;
+  const LoopResult r = runRefinementLoop(task, oracle, options, stats);
+  ASSERT_EQ(r.status, LoopStatus::Found);
+  ASSERT_TRUE(r.cost.attempted);
+  EXPECT_TRUE(r.cost.proven_optimal);
+  EXPECT_EQ(r.cost.stopped, "optimal");
+  // The same search, so the same first plan; then p2: 0.25 + 1 + 0.25 + 3.
+  EXPECT_DOUBLE_EQ(r.cost.first_cost, first.plan.cost);
+  ASSERT_EQ(r.plan.steps.size(), 1u);
+  EXPECT_EQ(r.plan.steps[0].place_access, 2);
+  EXPECT_DOUBLE_EQ(r.plan.cost, 4.5);
+  EXPECT_DOUBLE_EQ(r.cost.final_cost, r.plan.cost);
+  EXPECT_LE(r.cost.final_cost, r.cost.first_cost);
+  EXPECT_EQ(r.cost.improvements, first.plan.cost > 4.5 ? 1 : 0);
+  EXPECT_GE(r.cost.candidates, r.cost.improvements);
+  EXPECT_EQ(r.paths.size(), 2u);  // the paths of the final plan
+  EXPECT_EQ(stats.horizon, 1);
+}
+
+TEST(RefinementLoop, CheaperCandidateMustBeValidToCount) {
+  // Every cheaper plan is invalid: the loop learns, finds none, and keeps the first plan.
+  DiscreteTask task = threeGoals();
+  task.accesses[1].cost = 5.0;  // p1 now costs as much as p3
+  task.accesses[2].cost = 0.5;  // p2 is the cheapest, and invalid
+  Scripted oracle;
+  oracle.script = [](const MotionQuery& q) {
+    if (q.carried_object == 0 && q.to == 3) return MotionAnswer::blocked({});
+    if (q.carried_object == 0 && q.to == 2) return MotionAnswer::blocked({});
+    return MotionAnswer::found();
+  };
+  LoopOptions options;
+  options.improve_cost = true;
+  PlanStatistics stats;
+  const LoopResult r = runRefinementLoop(task, oracle, options, stats);
+  ASSERT_EQ(r.status, LoopStatus::Found);
+  EXPECT_EQ(r.plan.steps[0].place_access, 3);
+  EXPECT_EQ(r.cost.improvements, 0);
+  EXPECT_TRUE(r.cost.proven_optimal);
+  EXPECT_DOUBLE_EQ(r.cost.final_cost, r.cost.first_cost);
+}
+
+TEST(RefinementLoop, ImprovementStopsAtItsBudgetOrATimeoutWithTheBestPlan) {
+  const DiscreteTask task = threeGoals();
+  {
+    Scripted oracle;
+    oracle.script = noTransferToP1;
+    LoopOptions options;
+    options.improve_cost = true;
+    options.improve_budget_s = 0.0;
+    PlanStatistics stats;
+    const LoopResult r = runRefinementLoop(task, oracle, options, stats);
+    ASSERT_EQ(r.status, LoopStatus::Found);
+    EXPECT_EQ(r.cost.stopped, "improvement budget");
+    EXPECT_FALSE(r.cost.proven_optimal);
+    EXPECT_EQ(r.cost.candidates, 0);
+    EXPECT_DOUBLE_EQ(r.plan.cost, r.cost.first_cost);
+  }
+  {
+    // The oracle gives up (Timeout) on every motion asked after a valid transfer was found.
+    Scripted oracle;
+    bool valid_seen = false;
+    oracle.script = [&](const MotionQuery& q) {
+      if (valid_seen) {
+        MotionAnswer a;
+        a.status = MotionAnswer::Status::Timeout;
+        return a;
+      }
+      MotionAnswer a = noTransferToP1(q);
+      if (q.carried_object == 0 && a.status == MotionAnswer::Status::Found) valid_seen = true;
+      return a;
+    };
+    LoopOptions options;
+    options.improve_cost = true;
+    PlanStatistics stats;
+    const LoopResult r = runRefinementLoop(task, oracle, options, stats);
+    // A timeout while improving is no time limit: the first valid plan stands.
+    ASSERT_EQ(r.status, LoopStatus::Found);
+    EXPECT_DOUBLE_EQ(r.plan.cost, r.cost.first_cost);
+    EXPECT_EQ(r.cost.improvements, 0);
+    EXPECT_EQ(r.paths.size(), 2u);
+    // Unless the first valid plan was already the cheapest (p2, with p1 learned impossible),
+    // a cheaper candidate was asked about and timed out.
+    if (!r.cost.proven_optimal) {
+      EXPECT_EQ(r.cost.candidates, 1);
+      EXPECT_EQ(r.cost.stopped, "motion timeout");
+    } else {
+      EXPECT_DOUBLE_EQ(r.plan.cost, 4.5);
+    }
+  }
+}
+
 TEST(RefinementLoop, PastDeadlineIsATimeLimit) {
   const DiscreteTask task = twoObjects();
   Scripted oracle;

@@ -470,7 +470,8 @@ TEST_F(ValidateTest, FactGoalsAreNotCheckable) {
       << v.message;
 }
 
-TEST_F(ValidateTest, FixedBaseRobotsAreNotSupported) {
+// Fixed-base arms move in joint space (tests/solver/arm_sussman_test.cpp): a base path is not one.
+TEST_F(ValidateTest, FixedBaseRobotsNeedJointPaths) {
   const Problem p = loadProblem(WEAVE_SOURCE_DIR "/examples/panda_table/three_blocks.yaml");
   Plan plan;
   PlanAction a = transit(1, {Eigen::Vector3d::Zero()});
@@ -479,8 +480,7 @@ TEST_F(ValidateTest, FixedBaseRobotsAreNotSupported) {
   const ValidationResult v = validatePlan(p, plan);
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.action, 0);
-  EXPECT_NE(v.message.find("has a fixed base: plans are validated for planar-base robots only"), std::string::npos)
-      << v.message;
+  EXPECT_NE(v.message.find("empty joint_path"), std::string::npos) << v.message;
 }
 
 TEST_F(ValidateTest, ReadAndValidateTheWrittenPlan) {

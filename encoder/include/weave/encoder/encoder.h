@@ -11,9 +11,14 @@
 //     SolveOutcome r = enc.solve(k, deadline);
 //     if (r.status == SolveStatus::Sat) { DiscretePlan p = r.plan; ... enc.addMotionBlock(b); }
 //   }
+//   // Anytime cost improvement at a fixed horizon k: a plan strictly cheaper than the last one,
+//   // until Unsat (the last plan is then cost-optimal among plans of k steps).
+//   SolveOutcome r = enc.solve(k, deadline);
+//   while (r.status == SolveStatus::Sat) r = enc.solveWithCostBelow(k, r.scaled_cost, deadline);
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -39,9 +44,19 @@ struct EncoderOptions {
 
 enum class SolveStatus { Sat, Unsat, Timeout };
 
+// Costs enter the SMT encoding as integers: every cost term (an access, push, handover or
+// symbolic action cost, one motion_cost entry) is rounded to the nearest multiple of
+// kCostResolution (1e-2: centimetres for metre costs; millimetres made Z3's pseudo-Boolean
+// reasoning slower on tidy-up scenario 3, docs/encoding.md) on its own; a plan's scaled cost is the
+// sum of its rounded terms, so it differs from plan.cost by at most half a resolution per term.
+inline constexpr double kCostResolution = 1e-2;
+// round(cost / kCostResolution); throws std::invalid_argument for a negative or non-finite cost.
+std::int64_t scaledCost(double cost);
+
 struct SolveOutcome {
   SolveStatus status = SolveStatus::Unsat;
   DiscretePlan plan;       // when Sat
+  std::int64_t scaled_cost = 0;  // when Sat: plan.cost in kCostResolution units, per-term rounding
   double solve_time_s = 0;
 };
 
@@ -51,6 +66,8 @@ struct EncoderStats {
   int learned_constraints = 0;
   int variables = 0;
   int horizon = 0;  // steps encoded so far
+  int cost_literals = 0;  // weighted literals of cost bounds (0 until a bound is asked for)
+  int cost_bounds = 0;    // solveWithCostBelow calls
 };
 
 class Encoder {
@@ -63,6 +80,13 @@ class Encoder {
   int lowerBound() const;
   // Encodes steps up to `horizon` (once) and solves with the goal at `horizon`.
   SolveOutcome solve(int horizon, std::chrono::steady_clock::time_point deadline);
+  // As solve(), for plans whose scaled cost (kCostResolution units) is below `scaled_bound`.
+  // The bound holds under a fresh assumption literal, so later calls (lower or higher bounds,
+  // other horizons) are unaffected; learned constraints keep applying. The first call encodes
+  // cost literals for steps 1..horizon (only where a cost is non-zero); solve() never sees them.
+  // Throws std::invalid_argument when the task has a negative or non-finite cost.
+  SolveOutcome solveWithCostBelow(int horizon, std::int64_t scaled_bound,
+                                  std::chrono::steady_clock::time_point deadline);
   // Permanent: holds for every step of every horizon.
   void addMotionBlock(const MotionBlock& block);
   // Permanent: the robot never stands at `config` while `placed` holds (a learned collision).
@@ -73,6 +97,9 @@ class Encoder {
   std::string toSmtLib2(int horizon);
 
  private:
+  SolveOutcome solveImpl(int horizon, const std::int64_t* scaled_bound,
+                         std::chrono::steady_clock::time_point deadline);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   EncoderStats stats_;

@@ -7,6 +7,9 @@
 //   s->addClause({a, b});
 //   s->addAtMostOne({a, b});
 //   if (s->solve({~a}, deadline) == SmtResult::Sat) assert(s->value(b));
+//   Lit cheap = s->newBool("cheap");               // a weighted bound under an assumption:
+//   s->addWeightedAtMost({a, b}, {3, 5}, 4, cheap); // cheap -> 3a + 5b <= 4
+//   s->solve({cheap}, deadline);                   // not b
 #pragma once
 
 #include <chrono>
@@ -37,6 +40,12 @@ class SmtBackend {
   // sum(lits) <= k / >= k (pseudo-Boolean cardinality).
   virtual void addAtMost(const std::vector<Lit>& lits, int k) = 0;
   virtual void addAtLeast(const std::vector<Lit>& lits, int k) = 0;
+  // guard -> sum_i weights[i] * lits[i] <= bound (weighted pseudo-Boolean), weights >= 0. With
+  // a fresh guard per bound, assumed in solve(), a bound can be tightened incrementally: the old
+  // guards are simply no longer assumed. Throws std::invalid_argument on a negative weight or
+  // sizes that differ, std::overflow_error when the weights sum past INT_MAX.
+  virtual void addWeightedAtMost(const std::vector<Lit>& lits, const std::vector<int>& weights, int bound,
+                                 Lit guard) = 0;
   // Unknown when the deadline passes first.
   virtual SmtResult solve(const std::vector<Lit>& assumptions, std::chrono::steady_clock::time_point deadline) = 0;
   // Value of a variable in the last Sat model.

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -129,12 +130,13 @@ struct Robot {
   SourceLocation start_where;
 };
 
-enum class GoalKind { ObjectIn, RobotAt, RobotIn, Fact };
+// ObjectOn: the object rests on another object (target = its name), stacking with arms.
+enum class GoalKind { ObjectIn, RobotAt, RobotIn, Fact, ObjectOn };
 
 struct Goal {
   GoalKind kind = GoalKind::ObjectIn;
   std::string subject;  // object or robot name; empty for facts
-  std::string target;   // region or container name (ObjectIn, RobotIn)
+  std::string target;   // region or container name (ObjectIn, RobotIn); object name (ObjectOn)
   Vector3d pose_xyt = Vector3d::Zero();           // RobotAt: x_m, y_m, theta_rad
   Vector2d tolerance = Vector2d(0.05, 0.1);       // RobotAt: meters, radians
   std::string fact;                               // Fact: "(door-open)"
@@ -178,6 +180,18 @@ bool pointInPolygon(const Vector2d& p, const std::vector<Vector2d>& polygon);
 // the container's inner area) and its lowest point rests at the region's height (or on the
 // container's inner bottom) within 1 cm. `target` names a region or container.
 bool objectIn(const Problem& problem, const Object& object, const Isometry3d& X_WO, const std::string& target);
+
+// The goal relation "top on below": top's center lies over below's top face (its footprint at
+// X_WB) and top's lowest point rests on below's highest point within 1 cm.
+inline bool objectOn(const Object& top, const Isometry3d& X_WT, const Object& below, const Isometry3d& X_WB) {
+  const geometry::Aabb bt = geometry::boundsOf(top.shape, X_WT);
+  const geometry::Aabb bb = geometry::boundsOf(below.shape, X_WB);
+  const geometry::Aabb local = geometry::boundsOf(below.shape, Isometry3d::Identity());
+  const Vector3d c_B = X_WB.inverse() * X_WT.translation();
+  const bool over = c_B.x() >= local.min_m.x() && c_B.x() <= local.max_m.x() && c_B.y() >= local.min_m.y() &&
+                    c_B.y() <= local.max_m.y();
+  return over && std::abs(bt.min_m.z() - bb.max_m.z()) <= kRestTolerance_m;
+}
 
 // Reads and validates a problem file (YAML, or JSON). Throws ProblemError for any bad input:
 // syntax, unknown keys, wrong types, missing or unreadable files, duplicate or unknown names,

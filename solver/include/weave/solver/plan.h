@@ -8,6 +8,8 @@
 //   transfer (robot, object, path)               move holding the object at X_BO
 //   place    (robot, object, base, X_WO)         put it down at X_WO
 //   push     (robot, object, base, X_WO_from, X_WO_to)  move clutter aside without a grasp
+//   handover (robot, giver, object, grasp, base, X_WO)  the taker `robot` takes the object the giver
+//                                                holds at X_WO; it then carries it at X_BO
 // Base configurations are (x_m, y_m, theta_rad). Every transit and transfer also carries its
 // timed trajectory: samples (t_s, q) along `path`, within the robot's velocity and acceleration
 // limits (geometry/trajectory.h); the path is the smoothed one unless smoothing was off or fell
@@ -30,13 +32,16 @@
 
 namespace weave {
 
-enum class ActionType { Transit, Pick, Transfer, Place, Push };
+enum class ActionType { Transit, Pick, Transfer, Place, Push, Handover };
 const char* toString(ActionType type);
 
 struct PlanAction {
   ActionType type = ActionType::Transit;
   int step = 0;  // the macro step (1-based) this action belongs to
   std::string robot;
+  // handover: `robot` (the taker) takes `object` from `giver`, standing at `base`, with `grasp` at
+  // X_BO; the object is at X_WO, where the giver holds it (docs/multi-robot.md).
+  std::string giver;
   std::string object;                  // pick, transfer, place, push
   std::string grasp;                   // pick, transfer, place
   std::string placement;               // place, push: label of the placement
@@ -45,6 +50,10 @@ struct PlanAction {
   Isometry3d X_WO = Isometry3d::Identity();         // pick: before; place: after; push: from
   Isometry3d X_WO_to = Isometry3d::Identity();      // push: after
   std::vector<Eigen::Vector3d> path;                // transit, transfer
+  // Fixed-base arms (URDF): transit, transfer: the joint-space path, full configurations in the
+  // model's dofNames() order (then `path` is empty); pick, place: the arm's configuration, one
+  // entry. X_BO is then the object in the frame of the hand link that holds it.
+  std::vector<Eigen::VectorXd> joint_path;
   // transit, transfer: the timed motion along `path`, samples q = (x_m, y_m, theta_rad); empty
   // when not timed (plans written before trajectories existed).
   geometry::Trajectory trajectory;

@@ -10,6 +10,14 @@
 //     }
 //   } oracle;
 //   LoopResult r = runRefinementLoop(task, oracle, LoopOptions{});
+//
+// With LoopOptions::improve_cost, the first valid plan at the first horizon k that has one is
+// only the start: the loop asks the encoder for a plan of k steps strictly cheaper (at the
+// encoder's kCostResolution), refines it like any candidate (learned constraints keep applying),
+// keeps it if valid, and repeats until no cheaper candidate exists (the plan is then
+// cost-optimal among plans of k steps in this discretization) or the improvement budget or the
+// deadline passes (then the best valid plan so far is the answer). The horizon never grows for
+// a cheaper plan: step-optimality comes first.
 #pragma once
 
 #include <chrono>
@@ -76,6 +84,22 @@ struct LoopOptions {
   encoder::EncoderOptions encoder;
   std::function<void(const std::string&)> log;
   bool verbose_learning = true;  // log every learned constraint
+  // Anytime cost improvement at the first horizon with a valid plan (see the top of this file),
+  // for at most improve_budget_s after the first valid plan (and never past `deadline`).
+  bool improve_cost = false;
+  double improve_budget_s = 10.0;
+};
+
+// What cost improvement did (LoopOptions::improve_cost). Costs are DiscretePlan::cost.
+struct CostImprovement {
+  bool attempted = false;
+  int improvements = 0;        // valid plans, each strictly cheaper than the one before
+  int candidates = 0;          // cost-bounded candidates refined (valid or not)
+  double first_cost = 0.0;     // of the first valid plan
+  double final_cost = 0.0;     // of the plan returned
+  bool proven_optimal = false; // no cheaper plan of that many steps exists (the last solve: Unsat)
+  double time_s = 0.0;         // spent improving, after the first valid plan
+  std::string stopped;         // "optimal", "improvement budget", "deadline", "motion timeout"
 };
 
 enum class LoopStatus { Found, NoPlanInHorizon, TimeLimit };
@@ -87,6 +111,7 @@ struct LoopResult {
   // The path of every motion of the plan, in order: per step one transit, then for a Move one
   // transfer.
   std::vector<std::vector<Eigen::Vector3d>> paths;
+  CostImprovement cost;
 };
 
 // Updates stats (SMT and motion counters, candidates, learned constraints, horizon).

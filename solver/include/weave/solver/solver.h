@@ -34,6 +34,12 @@ struct SolverOptions {
   int max_horizon = 40;
   placement_graph::PlacementGraphOptions graph;
   encoder::EncoderOptions encoder;
+  // Anytime cost improvement (LoopOptions::improve_cost): after the first valid plan, cheaper
+  // plans of as many steps, each refined with geometry, for at most improve_budget_s (and a
+  // quarter of time_limit_s). Off by default: on tidy-up scenario 3 it spends the whole budget
+  // (bench/RESULTS.md); on: `weave solve --improve`.
+  bool improve_cost = false;
+  double improve_budget_s = 10.0;
   // Smooth every transit and transfer (Ipopt) before timing them; off: `weave solve --no-smooth`.
   // Motions are timed either way.
   bool smooth = true;

@@ -1,0 +1,99 @@
+// The placement graph of a table-top problem for one fixed-base URDF arm (the Panda): the
+// discrete task the encoder solves, with joint configurations instead of base poses.
+//
+// Discretization (docs/arms.md):
+// - spots: the objects' initial (x, y, yaw) at the bottom of their stacks, then a grid over
+//   every support region (a region `on` an obstacle, e.g. the table top), nearest to the
+//   region's middle first, skipping cells that overlap a spot already taken;
+// - placements of every object: (spot, level) for level 0 .. levels-1, stacked with identical
+//   footprints (all objects must have the same box for stacking); each rests rest_gap_m above
+//   what is below it (the surface or the object one level down). A placement at level k >= 1
+//   carries a SupportRequirement: some other object at (spot, k - 1). The initial placement is
+//   the (spot, level) the initial pose matches, with the initial pose itself;
+// - goals: "in region": level 0 at spots over the region; "a on b": the "on" goals form chains
+//   whose bottom stands on level 0; a's goal placements are its placements at its chain level,
+//   and those placements are supported by b alone (a never stands on another object there);
+// - grasps: generateGrasps() with the object's families (top, side);
+// - accesses: (object, placement, grasp) with an IK solution for the tool frame
+//   (<robot>_grasptarget, or the last link) at X_WO * X_OG that is free of the static world and
+//   of self-collision; the solution is the robot configuration. Equal tool poses share one;
+// - conflicts: overlapping placements of different objects, and each configuration against
+//   every placement it collides with (FCL, the arm's links against the object's box).
+// Every random choice (IK restarts) is seeded with options.seed; the deadline is checked between
+// IK calls, and a graph cut short says so (timed_out).
+//
+//   if (isArmProblem(problem)) {
+//     ArmGraph g = buildArmGraph(problem, ArmGraphOptions{}, deadline);
+//     if (!g.timed_out && g.infeasible_reason.empty()) solveWith(g.task);  // indices into g
+//   }
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "weave/geometry/collision_scene.h"
+#include "weave/geometry/grasps.h"
+#include "weave/geometry/inverse_kinematics.h"
+#include "weave/geometry/planar_motion.h"
+#include "weave/placement_graph/discrete_task.h"
+#include "weave/problem/problem.h"
+
+namespace weave::placement_graph {
+
+struct ArmGraphOptions {
+  std::uint32_t seed = 1;
+  double spot_gap_m = 0.03;     // between neighbouring grid spots
+  int max_spots_per_region = 6;
+  // A placement's bottom is this far above its support: a carried object's start and end then
+  // never touch what it stands on (within kRestTolerance_m, so it still rests there).
+  double rest_gap_m = 0.002;
+  int max_levels = 4;           // stack levels (at most one per object)
+  int ik_attempts = 12;
+};
+
+struct ArmPlacement {
+  Isometry3d X_WO = Isometry3d::Identity();
+  std::string label;  // "initial", "spot 3 level 1"
+  int spot = -1, level = 0;
+};
+
+struct ArmObjectGraph {
+  std::vector<ArmPlacement> placements;
+  std::vector<geometry::Grasp> grasps;
+  std::vector<Isometry3d> X_LO;  // per grasp: the object in the hand link's frame while held
+};
+
+struct ArmConfig {
+  Eigen::VectorXd q;  // full configuration, the model's dofNames() order
+  std::string label;  // "start", "access block_a@p3 top_1"
+};
+
+struct ArmGraph {
+  const Problem* problem = nullptr;
+  int robot = 0;
+  DiscreteTask task;
+  std::vector<ArmConfig> configs;     // like task.num_configs
+  std::vector<ArmObjectGraph> objects;  // like problem->objects
+  geometry::ToolFrame tool;
+  int hand_link = -1;  // the link held objects are attached to (the tool link's parent)
+  std::string infeasible_reason;
+  bool timed_out = false;
+  int ik_calls = 0;
+
+  std::string placementName(int object, int placement) const;
+};
+
+// Static walls just outside the floor's x, y bounds (1 m thick, 20 m high), so that motion
+// planning and IK keep the arm and what it carries over the floor, as the validator requires.
+void addFloorEdges(geometry::CollisionScene& scene, const Problem& problem);
+
+// One fixed-base URDF robot: the problems buildArmGraph handles.
+bool isArmProblem(const Problem& problem);
+
+// Throws UnsupportedProblem for what it does not handle (several robots, a planar base, fact
+// goals, stacking with different footprints).
+ArmGraph buildArmGraph(const Problem& problem, const ArmGraphOptions& options,
+                       geometry::Clock::time_point deadline = geometry::Clock::time_point::max());
+
+}  // namespace weave::placement_graph

@@ -1,0 +1,266 @@
+#include "arm_oracle.h"
+
+#include <chrono>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+namespace weave {
+namespace {
+
+using encoder::DiscreteStep;
+using encoder::Placed;
+using placement_graph::ArmGraph;
+
+// Length of the straight tool moves out of and into access configurations.
+constexpr double kLift_m = 0.05;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double jointLength(const std::vector<Eigen::VectorXd>& path) {
+  double length = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  return length;
+}
+
+}  // namespace
+
+ArmOracle::ArmOracle(const ArmGraph& graph, const geometry::JointPlannerOptions& options)
+    : g_(graph), ps_(buildScene(*graph.problem)) {
+  robot_ = ps_.robots[graph.robot];
+  for (geometry::BodyId b : ps_.object_bodies) ps_.scene.setEnabled(b, false);
+  placement_graph::addFloorEdges(ps_.scene, *graph.problem);
+  planner_ = std::make_unique<geometry::JointMotionPlanner>(ps_.scene, robot_, std::vector<int>{}, options);
+}
+
+ArmOracle::~ArmOracle() = default;
+
+MotionAnswer ArmOracle::motion(const MotionQuery& q, Clock::time_point deadline) {
+  geometry::CollisionScene& s = ps_.scene;
+  std::map<geometry::BodyId, Placed> placed_of_body;
+  for (const Placed& p : q.present) {
+    const geometry::BodyId b = ps_.object_bodies[p.object];
+    s.setEnabled(b, true);
+    s.setBodyPose(b, g_.objects[p.object].placements[p.placement].X_WO);
+    placed_of_body[b] = p;
+  }
+  const Eigen::VectorXd& q_from = g_.configs[q.from].q;
+  const Eigen::VectorXd& q_to = g_.configs[q.to].q;
+  geometry::BodyId carried = -1;
+  if (q.carried_object >= 0) {
+    carried = ps_.object_bodies[q.carried_object];
+    s.setRobotConfiguration(robot_, q_from);
+    const Isometry3d X_WL = g_.problem->robots[g_.robot].model->forwardKinematics(q_from)[g_.hand_link];
+    s.setEnabled(carried, true);
+    s.setBodyPose(carried, X_WL * g_.objects[q.carried_object].X_LO[q.carried_grasp]);
+    geometry::attachHeld(s, carried, robot_, g_.hand_link);
+  }
+  // Leaving and reaching an access configuration in a straight line of the tool: carrying,
+  // straight up (lifting the object off its support, or lowering it onto it); empty-handed,
+  // backing out along the gripper's approach axis (z_G). The start configuration has none.
+  const geometry::RobotModel& model = *g_.problem->robots[g_.robot].model;
+  auto leave = [&](int c, const Eigen::VectorXd& qc) -> Vector3d {
+    if (c == g_.task.start_config) return Vector3d::Zero();
+    if (carried >= 0) return Vector3d::UnitZ() * kLift_m;
+    return -geometry::toolPose(model, g_.tool, qc).linear().col(2) * kLift_m;
+  };
+  geometry::JointResult r;
+  std::vector<Eigen::VectorXd> head{q_from}, tail{q_to};
+  std::optional<geometry::CartesianResult> failed_line;
+  for (int end = 0; end < 2 && !failed_line; ++end) {
+    const int c = end == 0 ? q.from : q.to;
+    const Vector3d d = leave(c, g_.configs[c].q);
+    if (d.isZero()) continue;
+    geometry::CartesianResult line = planner_->planStraightLine(g_.tool, g_.configs[c].q, d, {}, deadline);
+    if (line.status == geometry::CartesianStatus::Found) {
+      (end == 0 ? head : tail) = line.path;
+    } else {
+      failed_line = std::move(line);
+    }
+  }
+  if (failed_line) {
+    r.status = failed_line->status == geometry::CartesianStatus::Timeout ? geometry::JointStatus::Timeout
+                                                                         : geometry::JointStatus::Blocked;
+    r.blockers = failed_line->blockers;
+  } else {
+    r = planner_->plan(head.back(), tail.back(), deadline);
+    if (r.status == geometry::JointStatus::InvalidStart || r.status == geometry::JointStatus::InvalidGoal)
+      r.status = geometry::JointStatus::Blocked;  // the end of a straight move, not an access configuration
+  }
+  if (carried >= 0) geometry::detachHeld(s, carried, robot_, g_.hand_link);
+  for (geometry::BodyId b : ps_.object_bodies) s.setEnabled(b, false);
+
+  MotionAnswer a;
+  a.planner_calls = r.planner_calls;
+  a.time_s = r.planning_time_s;
+  for (geometry::BodyId b : r.blockers)
+    if (auto it = placed_of_body.find(b); it != placed_of_body.end()) a.blockers.push_back(it->second);
+  switch (r.status) {
+    case geometry::JointStatus::Found: {
+      a.status = MotionAnswer::Status::Found;
+      std::vector<Eigen::VectorXd> path = head;
+      path.insert(path.end(), r.path.begin() + 1, r.path.end());
+      path.insert(path.end(), tail.rbegin() + 1, tail.rend());
+      paths_[Key{q.from, q.to, q.carried_object, q.carried_grasp, q.present}] = std::move(path);
+      break;
+    }
+    case geometry::JointStatus::Blocked: a.status = MotionAnswer::Status::Blocked; break;
+    case geometry::JointStatus::InvalidStart:
+      a.status = MotionAnswer::Status::ConfigCollides;
+      a.config = q.from;
+      break;
+    case geometry::JointStatus::InvalidGoal:
+      a.status = MotionAnswer::Status::ConfigCollides;
+      a.config = q.to;
+      break;
+    case geometry::JointStatus::Timeout: a.status = MotionAnswer::Status::Timeout; break;
+  }
+  return a;
+}
+
+const std::vector<Eigen::VectorXd>* ArmOracle::path(const MotionQuery& q) const {
+  auto it = paths_.find(Key{q.from, q.to, q.carried_object, q.carried_grasp, q.present});
+  return it == paths_.end() ? nullptr : &it->second;
+}
+
+namespace {
+
+// The plan's actions, replaying the discrete plan: per step a transit, pick, transfer, place.
+std::vector<PlanAction> armActions(const ArmGraph& g, const encoder::DiscretePlan& plan, const ArmOracle& oracle) {
+  const encoder::DiscreteTask& task = g.task;
+  const std::string& robot = g.problem->robots[g.robot].name;
+  std::vector<PlanAction> actions;
+  std::vector<int> loc;
+  for (const auto& o : task.objects) loc.push_back(o.initial_placement);
+  int conf = task.start_config;
+  auto motion = [&](ActionType type, int step_no, int from, int to, int carried, int grasp) {
+    MotionQuery q;
+    q.from = from;
+    q.to = to;
+    q.carried_object = carried;
+    q.carried_grasp = grasp;
+    for (std::size_t o = 0; o < loc.size(); ++o)
+      if (static_cast<int>(o) != carried) q.present.push_back({static_cast<int>(o), loc[o]});
+    PlanAction a;
+    a.type = type;
+    a.step = step_no;
+    a.robot = robot;
+    if (from == to) {
+      a.joint_path = {g.configs[from].q};
+    } else {
+      const std::vector<Eigen::VectorXd>* p = oracle.path(q);
+      if (!p) throw std::logic_error("arm plan: no joint path recorded for motion " + std::to_string(from) + " -> " + std::to_string(to));
+      a.joint_path = *p;
+    }
+    a.cost = jointLength(a.joint_path);
+    return a;
+  };
+  int step_no = 0;
+  for (const DiscreteStep& step : plan.steps) {
+    ++step_no;
+    if (step.kind != DiscreteStep::Kind::Move)
+      throw std::logic_error("arm plan: only pick-and-place steps are expected");
+    const encoder::Access& pa = task.accesses[step.pick_access];
+    const encoder::Access& pb = task.accesses[step.place_access];
+    const placement_graph::ArmObjectGraph& og = g.objects[pa.object];
+    const std::string object = g.problem->objects[pa.object].name;
+    actions.push_back(motion(ActionType::Transit, step_no, conf, pa.config, -1, -1));
+    PlanAction pick;
+    pick.type = ActionType::Pick;
+    pick.step = step_no;
+    pick.robot = robot;
+    pick.object = object;
+    pick.grasp = og.grasps[pa.grasp].name;
+    pick.X_BO = og.X_LO[pa.grasp];
+    pick.X_WO = og.placements[pa.placement].X_WO;
+    pick.placement = og.placements[pa.placement].label;
+    pick.joint_path = {g.configs[pa.config].q};
+    actions.push_back(pick);
+    PlanAction transfer = motion(ActionType::Transfer, step_no, pa.config, pb.config, pa.object, pa.grasp);
+    transfer.object = object;
+    transfer.grasp = pick.grasp;
+    transfer.X_BO = pick.X_BO;
+    actions.push_back(transfer);
+    PlanAction place = pick;
+    place.type = ActionType::Place;
+    place.X_WO = og.placements[pb.placement].X_WO;
+    place.placement = og.placements[pb.placement].label;
+    place.joint_path = {g.configs[pb.config].q};
+    actions.push_back(place);
+    loc[pa.object] = pb.placement;
+    conf = pb.config;
+  }
+  return actions;
+}
+
+}  // namespace
+
+SolveResult solveArm(const Problem& problem, const SolverOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  const Clock::time_point deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
+  SolveResult result;
+  Plan& plan = result.plan;
+  plan.problem = problem.name;
+  plan.seed = options.seed;
+  PlanStatistics& stats = plan.stats;
+  auto finish = [&](SolveStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    stats.total_time_s = secondsSince(t0);
+    return result;
+  };
+  placement_graph::ArmGraphOptions graph_options;
+  graph_options.seed = options.seed;
+  const ArmGraph graph = placement_graph::buildArmGraph(problem, graph_options, deadline);
+  stats.graph_time_s = secondsSince(t0);
+  stats.configs = graph.task.num_configs;
+  stats.accesses = static_cast<int>(graph.task.accesses.size());
+  for (const auto& o : graph.task.objects) stats.placements += o.num_placements;
+  if (options.log) {
+    std::ostringstream s;
+    s << "arm placement graph: " << stats.placements << " placements, " << stats.configs << " joint configurations ("
+      << graph.ik_calls << " IK calls), " << stats.accesses << " accesses, " << graph.task.placement_conflicts.size()
+      << " placement conflicts, " << graph.task.config_conflicts.size() << " configuration conflicts, "
+      << graph.task.supports.size() << " support requirements (" << stats.graph_time_s << " s)";
+    options.log(s.str());
+  }
+  if (graph.timed_out)
+    return finish(SolveStatus::TimeLimit, "time limit reached while building the arm placement graph (" +
+                                              std::to_string(options.time_limit_s) + " s)");
+  if (!graph.infeasible_reason.empty()) return finish(SolveStatus::Infeasible, graph.infeasible_reason);
+
+  geometry::JointPlannerOptions planner_options;
+  planner_options.seed = options.seed;
+  ArmOracle oracle(graph, planner_options);
+  LoopOptions loop_options;
+  loop_options.max_horizon = options.max_horizon;
+  loop_options.deadline = deadline;
+  loop_options.encoder = options.encoder;
+  loop_options.log = options.log;
+  const LoopResult loop = runRefinementLoop(graph.task, oracle, loop_options, stats);
+  switch (loop.status) {
+    case LoopStatus::TimeLimit:
+      return finish(SolveStatus::TimeLimit, loop.reason + " (" + std::to_string(options.time_limit_s) + " s)");
+    case LoopStatus::NoPlanInHorizon: return finish(SolveStatus::NoPlanInHorizon, loop.reason);
+    case LoopStatus::Found: break;
+  }
+  plan.actions = armActions(graph, loop.plan, oracle);
+  // Arm motions are not smoothed or timed (docs/arms.md): each is recorded as skipped.
+  for (std::size_t i = 0; i < plan.actions.size(); ++i) {
+    const PlanAction& a = plan.actions[i];
+    if (a.type != ActionType::Transit && a.type != ActionType::Transfer) continue;
+    MotionSmoothing m;
+    m.action = static_cast<int>(i);
+    m.status = "skipped";
+    m.message = "arm motions are not smoothed or timed yet";
+    stats.motions.push_back(m);
+  }
+  for (const PlanAction& a : plan.actions) plan.cost += a.cost;
+  const ValidationResult v = validatePlan(problem, plan);
+  stats.total_time_s = secondsSince(t0);
+  if (!v.ok) throw std::logic_error("the solver's arm plan failed validation: " + v.message);
+  return finish(SolveStatus::PlanFound, "");
+}
+
+}  // namespace weave

@@ -1,0 +1,13 @@
+// solve() for problems with several planar footprint robots (docs/multi-robot.md): the
+// multi-robot placement graph, a refinement loop that replays every robot's motions with the
+// other robots standing where the discrete plan has them (their bodies are blockers, learned as
+// MotionBlock::blocking_configs), and the plan's actions with handovers.
+#pragma once
+
+#include "weave/solver/solver.h"
+
+namespace weave {
+
+SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options);
+
+}  // namespace weave

@@ -1,0 +1,12 @@
+weave: 1
+world:
+  floor: {min: [0, 0], max: [2, 2]}
+regions:
+  - {name: goal_area, box: {min: [1.5, 1.5], max: [1.9, 1.9]}}
+objects:
+  - {name: box1, shape: {box: [0.1, 0.1, 0.1]}, pose: [0.5, 1.5, 0]}
+  - {name: box2, shape: {box: [0.1, 0.1, 0.1]}, pose: [1.0, 1.5, 0]}
+robots:
+  - {name: bot, footprint: {radius: 0.15}, height: 0.5, start: [0.3, 0.3, 0]}
+goals:
+  - {object: box1, on: box2, in: goal_area}
