@@ -7,7 +7,8 @@
 // With --problems, the given problem files are solved instead of the generated world.
 // A variant is a name made of switches: "nocount" (no counting bounds), "nofs" (no exact free
 // space: every motion goes to OMPL), "random" (uniform intermediate placements instead of
-// foresighted ones); "default" has none, e.g. --variants default,nofs,random.
+// foresighted ones), "nosmooth" (the planner's paths, timed but not smoothed); "default" has none,
+// e.g. --variants default,nofs,random.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
         options.encoder.counting_bounds = !has("nocount");
         options.graph.free_space = !has("nofs");
         options.graph.foresighted_placement = !has("random");
+        options.smooth = !has("nosmooth");
         weave::SolveResult r;
         try {
           r = weave::solve(problem, options);
