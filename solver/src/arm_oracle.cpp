@@ -1,5 +1,7 @@
 #include "arm_oracle.h"
 
+#include "solve_run.h"
+
 #include <chrono>
 #include <optional>
 #include <sstream>
@@ -15,7 +17,6 @@ using placement_graph::ArmGraph;
 // Length of the straight tool moves out of and into access configurations.
 constexpr double kLift_m = 0.05;
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 double jointLength(const std::vector<Eigen::VectorXd>& path) {
   double length = 0;
@@ -196,20 +197,11 @@ std::vector<PlanAction> armActions(const ArmGraph& g, const encoder::DiscretePla
 }  // namespace
 
 SolveResult solveArm(const Problem& problem, const SolverOptions& options) {
-  const Clock::time_point t0 = Clock::now();
-  const Clock::time_point deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
-  SolveResult result;
-  Plan& plan = result.plan;
-  plan.problem = problem.name;
-  plan.seed = options.seed;
+  SolveRun run(problem, options);
+  const Clock::time_point t0 = run.t0, deadline = run.deadline;
+  Plan& plan = run.result.plan;
   PlanStatistics& stats = plan.stats;
-  auto finish = [&](SolveStatus status, std::string reason) {
-    result.status = status;
-    result.reason = std::move(reason);
-    stats.total_time_s = secondsSince(t0);
-    return result;
-  };
+  auto finish = [&](SolveStatus status, std::string reason) { return run.finish(status, std::move(reason)); };
   placement_graph::ArmGraphOptions graph_options;
   graph_options.seed = options.seed;
   const ArmGraph graph = placement_graph::buildArmGraph(problem, graph_options, deadline);

@@ -1,5 +1,6 @@
 #include "multi_robot_solver.h"
 
+
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "solve_run.h"
 #include "weave/encoder/encoder.h"
 #include "weave/placement_graph/multi_robot_graph.h"
 #include "weave/solver/refinement_loop.h"
@@ -21,7 +23,6 @@ using geometry::PlanarConfig;
 using geometry::PlanarStatus;
 using placement_graph::MultiRobotGraph;
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // One motion of one robot: the other robots stand at `others` (configurations), `held` is an
 // object another robot holds out at a handover (index into task.handovers, or -1).
@@ -381,20 +382,11 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
 }  // namespace
 
 SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options) {
-  const Clock::time_point t0 = Clock::now();
-  const Clock::time_point deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
-  SolveResult result;
-  Plan& plan = result.plan;
-  plan.problem = problem.name;
-  plan.seed = options.seed;
+  SolveRun run(problem, options);
+  const Clock::time_point t0 = run.t0, deadline = run.deadline;
+  Plan& plan = run.result.plan;
   PlanStatistics& stats = plan.stats;
-  auto finish = [&](SolveStatus status, std::string reason) {
-    result.status = status;
-    result.reason = std::move(reason);
-    stats.total_time_s = secondsSince(t0);
-    return result;
-  };
+  auto finish = [&](SolveStatus status, std::string reason) { return run.finish(status, std::move(reason)); };
   auto log = [&](const std::string& line) {
     if (options.log) options.log(line);
   };

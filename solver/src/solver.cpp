@@ -1,5 +1,6 @@
 #include "weave/solver/solver.h"
 
+
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -7,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "solve_run.h"
 #include "arm_oracle.h"
 #include "free_space_oracle.h"
 #include "multi_robot_solver.h"
@@ -20,7 +22,6 @@ using encoder::Placed;
 using geometry::PlanarStatus;
 using placement_graph::PlacementGraph;
 
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Motions checked with the placement graph's planar motion planner (OMPL, FCL).
 class GeometricOracle : public MotionOracle {
@@ -188,20 +189,11 @@ const char* toString(SolveStatus status) {
 SolveResult solve(const Problem& problem, const SolverOptions& options) {
   if (problem.robots.size() > 1) return solveMultiRobot(problem, options);  // multi_robot_solver.h
   if (placement_graph::isArmProblem(problem)) return solveArm(problem, options);  // arm_oracle.h
-  const Clock::time_point t0 = Clock::now();
-  const Clock::time_point deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
-  SolveResult result;
-  Plan& plan = result.plan;
-  plan.problem = problem.name;
-  plan.seed = options.seed;
+  SolveRun run(problem, options);
+  const Clock::time_point t0 = run.t0, deadline = run.deadline;
+  Plan& plan = run.result.plan;
   PlanStatistics& stats = plan.stats;
-  auto finish = [&](SolveStatus status, std::string reason) {
-    result.status = status;
-    result.reason = std::move(reason);
-    stats.total_time_s = secondsSince(t0);
-    return result;
-  };
+  auto finish = [&](SolveStatus status, std::string reason) { return run.finish(status, std::move(reason)); };
 
   placement_graph::PlacementGraphOptions graph_options = options.graph;
   graph_options.seed = options.seed;

@@ -1,0 +1,36 @@
+// Internal to solver/src: what every solve entry point (planar, arm, several robots) starts with:
+// the deadline from the time limit, the result with its plan header, and `finish`, which records
+// the outcome and the total time.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <utility>
+
+#include "weave/solver/refinement_loop.h"
+#include "weave/solver/solver.h"
+
+namespace weave {
+
+inline double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct SolveRun {
+  SolveRun(const Problem& problem, const SolverOptions& options)
+      : t0(Clock::now()),
+        deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s))) {
+    result.plan.problem = problem.name;
+    result.plan.seed = options.seed;
+  }
+  SolveResult finish(SolveStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    result.plan.stats.total_time_s = secondsSince(t0);
+    return result;
+  }
+
+  const Clock::time_point t0;
+  const Clock::time_point deadline;
+  SolveResult result;
+};
+
+}  // namespace weave
