@@ -8,3 +8,11 @@ target_link_libraries(free_space_bench PRIVATE weave_placement_graph weave_probl
 add_executable(smoothing_bench smoothing_bench.cpp)
 target_link_libraries(smoothing_bench PRIVATE weave_solver)
 target_compile_definitions(smoothing_bench PRIVATE WEAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Panda table-top benchmark: Sussman, blocks 4-8, Hanoi 3-5, problem 2 (issue 6).
+add_executable(arm_bench arm_bench.cpp)
+target_link_libraries(arm_bench PRIVATE weave_solver)
+target_compile_definitions(arm_bench PRIVATE WEAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Several robots: forklift problems 1 and 2, two-robot tidy-up; parallel schedule (issue 4).
+add_executable(multi_robot_bench multi_robot_bench.cpp)
+target_link_libraries(multi_robot_bench PRIVATE weave_solver)
+target_compile_definitions(multi_robot_bench PRIVATE WEAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

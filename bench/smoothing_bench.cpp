@@ -4,7 +4,10 @@
 // kept), and, for motions whose straight line between the ends is collision-free (replayed here
 // at 5 mm / 0.02 rad in the scene of that step), the ratio of the smoothed length to it.
 //
-//   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1]
+//   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1] [--why 1]
+// --why 1: every motion that was not smoothed, with its time and the smoother's message, on stderr.
+// "Outside the motions": smoothing_time_s of a run less the time of its motions (smoothing and
+// timing each): building the scene for smoothing and the rest of that stage.
 // --all-rows 1: every clearance row and every slack in the NLP (the formulation before the active
 // set and the fixed directions), for an A/B in the same binary.
 // Default problems: examples/tidyup/scenario1_n1..6, scenario2, scenario3. The solver does not
@@ -137,7 +140,7 @@ int main(int argc, char** argv) {
   double time_limit = 60;
   std::string problems;
   int panda = 10;
-  bool all_rows = false;
+  bool all_rows = false, why = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
@@ -145,6 +148,7 @@ int main(int argc, char** argv) {
     else if (a == "--problems") problems = argv[i + 1];
     else if (a == "--panda") panda = std::atoi(argv[i + 1]);
     else if (a == "--all-rows") all_rows = std::atoi(argv[i + 1]) != 0;
+    else if (a == "--why") why = std::atoi(argv[i + 1]) != 0;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -161,12 +165,12 @@ int main(int argc, char** argv) {
   }
   std::printf("| problem | solved | motions | smoothed / shortcut / kept | median length reduction | median smoothing ms per motion | "
               "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line | "
-              "median Ipopt iterations / ms per motion |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "median Ipopt iterations / ms per motion | median ms per run outside the motions |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_reduction, all_share, all_time, all_ratio;
   for (const std::string& file : files) {
     const Problem problem = loadProblem(file);
-    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms;
+    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms;
     int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;
@@ -181,6 +185,9 @@ int main(int argc, char** argv) {
       ++solved;
       const PlanStatistics& s = r.plan.stats;
       share.push_back(s.smoothing_time_s / s.total_time_s);
+      double motions_s = 0.0;  // smoothing and timing of the motions themselves
+      for (const MotionSmoothing& m : s.motions) motions_s += m.time_s;
+      outside_ms.push_back(1000 * (s.smoothing_time_s - motions_s));
       total.push_back(s.total_time_s);
       const std::vector<bool> free = straightFree(problem, r.plan);
       for (std::size_t k = 0; k < s.motions.size(); ++k) {
@@ -190,6 +197,9 @@ int main(int argc, char** argv) {
         shortcut += m.status == "shortcut";
         kept += m.status == "original";
         ms.push_back(1000 * m.time_s);
+        if (why && m.status != "smoothed")
+          std::fprintf(stderr, "%s seed %d action %d: %s after %d Ipopt iterations, %.1f ms: %s\n", file.c_str(), seed,
+                       m.action, m.status.c_str(), m.ipopt_iterations, 1000 * m.time_s, m.message.c_str());
         iterations.push_back(m.ipopt_iterations);
         ipopt_ms.push_back(1000 * m.ipopt_time_s);
         if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
@@ -202,10 +212,10 @@ int main(int argc, char** argv) {
       }
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f |\n", name.c_str(),
+    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f |\n", name.c_str(),
                 solved, seeds, motions, smoothed, shortcut, kept, 100 * median(reduction), median(ms), 100 * median(share),
                 median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()),
-                median(iterations), median(ipopt_ms));
+                median(iterations), median(ipopt_ms), median(outside_ms));
     std::fflush(stdout);
     all_reduction.insert(all_reduction.end(), reduction.begin(), reduction.end());
     all_share.insert(all_share.end(), share.begin(), share.end());

@@ -25,11 +25,19 @@ weave_add_library(weave_free_space
   PUBLIC_DEPS weave_geometry
   PRIVATE_DEPS CGAL::CGAL)
 
-# The problem description (world, objects, robots, goals), its loader and validation.
+# The problem description (world, objects, robots, goals), its loader and validation; the import
+# of the benchmark format (XML scenes read with tinyxml2, only in lagriffoul_import.cpp).
+find_package(tinyxml2 REQUIRED)
 weave_add_library(weave_problem
   SOURCES
     src/problem.cpp
     src/problem_loader.cpp
     src/problem_scene.cpp
+    src/lagriffoul_import.cpp
+    src/lagriffoul_pddl.cpp
+    src/problem_yaml_writer.cpp
   PUBLIC_DEPS weave_geometry
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp tinyxml2::tinyxml2)
+# `--robot panda` of an import finds the Panda here unless WEAVE_ROBOTS_DIR says otherwise.
+set_source_files_properties(src/lagriffoul_import.cpp PROPERTIES
+  COMPILE_DEFINITIONS WEAVE_DEFAULT_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/examples/robots")

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libfcl-dev libccd-dev libompl-dev libboost-dev libboost-filesystem-dev
   libnlopt-cxx-dev coinor-libipopt-dev libcgal-dev libgmp-dev libmpfr-dev
   liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libz3-dev z3 libyaml-cpp-dev nlohmann-json3-dev
-  libcli11-dev libgtest-dev libgmock-dev libassimp-dev cvc5
+  libcli11-dev libgtest-dev libgmock-dev libassimp-dev cvc5 libtinyxml2-dev
 )
 
 missing=()

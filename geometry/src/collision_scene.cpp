@@ -8,6 +8,11 @@
 //   Box, Cylinder, Sphere -> the FCL primitive (solid).
 //   Mesh                  -> BVHModel<OBBRSS>, built once per TriangleMesh and shared. A mesh is
 //                            a surface: something wholly inside a closed mesh does not touch it.
+//                            Robot links: a closed mesh whose convex hull adds at most
+//                            kRobotHullVolumeExcess of its volume (an open one: whose hull stays
+//                            within kRobotHullMaxGap_m of it) is its hull, an fcl::Convexd
+//                            (solid; GJK distances, far cheaper than BVH-BVH ones). Every user of
+//                            the scene (planners, smoothing, the validator) sees the same hull.
 //   Prism                 -> the polygon cut into convex parts (ear clipping, then
 //                            Hertel-Mehlhorn merging), each extruded into an fcl::Convexd.
 //                            Prisms are therefore solid: a box inside a prism's arm collides even
@@ -333,6 +338,127 @@ GeometryPtr extrudedConvex(const std::vector<Vector2d>& polygon, std::vector<int
   return std::make_shared<fcl::Convexd>(vertices, m + 2, faces);
 }
 
+// The mesh's vertices with duplicates (within `tolerance`) merged, and its triangles over them.
+TriangleMesh welded(const TriangleMesh& mesh, double tolerance) {
+  TriangleMesh out;
+  std::map<std::array<long long, 3>, int> index;
+  std::vector<int> remap(mesh.vertices_m.size());
+  for (std::size_t i = 0; i < mesh.vertices_m.size(); ++i) {
+    const Vector3d& v = mesh.vertices_m[i];
+    const std::array<long long, 3> key{std::llround(v.x() / tolerance), std::llround(v.y() / tolerance),
+                                       std::llround(v.z() / tolerance)};
+    auto [it, added] = index.emplace(key, static_cast<int>(out.vertices_m.size()));
+    if (added) out.vertices_m.push_back(v);
+    remap[i] = it->second;
+  }
+  for (const auto& t : mesh.triangles) {
+    const std::array<int, 3> w{remap[t[0]], remap[t[1]], remap[t[2]]};
+    if (w[0] != w[1] && w[1] != w[2] && w[0] != w[2]) out.triangles.push_back(w);
+  }
+  return out;
+}
+
+// Signed volume enclosed by consistently oriented triangles (divergence theorem).
+double enclosedVolume(const TriangleMesh& mesh) {
+  double v = 0.0;
+  for (const auto& t : mesh.triangles)
+    v += mesh.vertices_m[t[0]].dot(mesh.vertices_m[t[1]].cross(mesh.vertices_m[t[2]])) / 6.0;
+  return v;
+}
+
+// Every undirected edge in exactly two triangles, once in each direction.
+bool isClosed(const TriangleMesh& mesh) {
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  for (const auto& [e, n] : directed) {
+    auto back = directed.find({e.second, e.first});
+    if (n != 1 || back == directed.end() || back->second != 1) return false;
+  }
+  return !mesh.triangles.empty();
+}
+
+// Incremental 3D convex hull of points (outward triangles). Throws GeometryError when the
+// points are all on a plane.
+std::vector<std::array<int, 3>> hullTriangles(const std::vector<Vector3d>& P) {
+  const int n = static_cast<int>(P.size());
+  if (n < 4) throw GeometryError("convex hull: fewer than 4 distinct vertices");
+  Aabb box;
+  for (const Vector3d& p : P) box.extend(p);
+  const double eps = 1e-10 * std::max(1e-6, (box.max_m - box.min_m).norm());
+  // A first tetrahedron from extreme points.
+  int i0 = 0;
+  for (int i = 1; i < n; ++i)
+    if (P[i].x() < P[i0].x()) i0 = i;
+  int i1 = i0;
+  for (int i = 0; i < n; ++i)
+    if ((P[i] - P[i0]).norm() > (P[i1] - P[i0]).norm()) i1 = i;
+  int i2 = i0;
+  double best = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double d = (P[i] - P[i0]).cross(P[i1] - P[i0]).norm();
+    if (d > best) best = d, i2 = i;
+  }
+  int i3 = i0;
+  best = 0.0;
+  const Vector3d n012 = (P[i1] - P[i0]).cross(P[i2] - P[i0]);
+  for (int i = 0; i < n; ++i) {
+    const double d = std::abs(n012.dot(P[i] - P[i0]));
+    if (d > best) best = d, i3 = i;
+  }
+  if (i1 == i0 || i2 == i0 || best <= eps * n012.norm())
+    throw GeometryError("convex hull: the vertices are on a plane");
+  struct Face {
+    std::array<int, 3> v;
+    Vector3d normal;
+    bool alive = true;
+  };
+  std::vector<Face> faces;
+  const Vector3d inside = (P[i0] + P[i1] + P[i2] + P[i3]) / 4.0;
+  auto add = [&](int a, int b, int c) {
+    Vector3d nrm = (P[b] - P[a]).cross(P[c] - P[a]);
+    if (nrm.dot(P[a] - inside) < 0) {
+      std::swap(b, c);
+      nrm = -nrm;
+    }
+    faces.push_back({{a, b, c}, nrm.normalized()});
+  };
+  add(i0, i1, i2);
+  add(i0, i1, i3);
+  add(i0, i2, i3);
+  add(i1, i2, i3);
+  for (int p = 0; p < n; ++p) {
+    if (p == i0 || p == i1 || p == i2 || p == i3) continue;
+    std::set<std::pair<int, int>> edges;  // directed edges of the faces p sees
+    bool sees = false;
+    for (Face& f : faces) {
+      if (!f.alive || f.normal.dot(P[p] - P[f.v[0]]) <= eps) continue;
+      f.alive = false;
+      sees = true;
+      for (int k = 0; k < 3; ++k) edges.insert({f.v[k], f.v[(k + 1) % 3]});
+    }
+    if (!sees) continue;
+    // The horizon: edges of seen faces whose other face is not seen; new faces keep their direction.
+    for (const auto& [a, b] : edges)
+      if (!edges.count({b, a})) {
+        const Vector3d nrm = (P[b] - P[a]).cross(P[p] - P[a]);
+        faces.push_back({{a, b, p}, nrm.norm() > 0 ? Vector3d(nrm.normalized()) : Vector3d::UnitZ()});
+      }
+    faces.erase(std::remove_if(faces.begin(), faces.end(), [](const Face& f) { return !f.alive; }), faces.end());
+  }
+  std::vector<std::array<int, 3>> out;
+  for (const Face& f : faces) out.push_back(f.v);
+  return out;
+}
+
+// An fcl::Convexd over the hull's triangles.
+GeometryPtr makeConvex(const TriangleMesh& hull) {
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices_m.begin(), hull.vertices_m.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& t : hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.triangles.size()), faces);
+}
+
 GeometryPtr makeBvh(const TriangleMesh& mesh) {
   auto bvh = std::make_shared<Bvh>();
   std::vector<fcl::Vector3d> vertices(mesh.vertices_m.begin(), mesh.vertices_m.end());
@@ -371,6 +497,40 @@ struct Robot {
 
 }  // namespace
 
+MeshHull convexHullOf(const TriangleMesh& mesh) {
+  if (mesh.vertices_m.empty() || mesh.triangles.empty()) throw GeometryError("convex hull: empty mesh");
+  Aabb box;
+  for (const Vector3d& p : mesh.vertices_m) box.extend(p);
+  const TriangleMesh w = welded(mesh, 1e-9 * std::max(1e-6, (box.max_m - box.min_m).norm()));
+  MeshHull out;
+  out.closed = isClosed(w);
+  if (out.closed) out.mesh_volume_m3 = std::abs(enclosedVolume(w));
+  // Only the hull's vertices, renumbered.
+  const std::vector<std::array<int, 3>> tris = hullTriangles(w.vertices_m);
+  std::map<int, int> used;
+  for (const auto& t : tris)
+    for (int i : t)
+      if (used.emplace(i, static_cast<int>(out.hull.vertices_m.size())).second) out.hull.vertices_m.push_back(w.vertices_m[i]);
+  for (const auto& t : tris) out.hull.triangles.push_back({used[t[0]], used[t[1]], used[t[2]]});
+  out.hull_volume_m3 = enclosedVolume(out.hull);
+  if (!out.closed) {
+    // No volume to compare: how far the hull's surface gets from the mesh, sampled at every hull
+    // triangle's centroid and edge midpoints (brute force over the mesh's triangles).
+    for (const auto& t : out.hull.triangles) {
+      const Vector3d& a = out.hull.vertices_m[t[0]];
+      const Vector3d& b = out.hull.vertices_m[t[1]];
+      const Vector3d& c = out.hull.vertices_m[t[2]];
+      for (const Vector3d& p : {Vector3d((a + b + c) / 3), Vector3d((a + b) / 2), Vector3d((b + c) / 2), Vector3d((c + a) / 2)}) {
+        double d = std::numeric_limits<double>::infinity();
+        for (const auto& m : w.triangles)
+          d = std::min(d, (p - closestOnTriangle(p, w.vertices_m[m[0]], w.vertices_m[m[1]], w.vertices_m[m[2]])).norm());
+        out.max_gap_m = std::max(out.max_gap_m, d);
+      }
+    }
+  }
+  return out;
+}
+
 struct CollisionScene::Impl {
   std::vector<Body> bodies;
   std::vector<Robot> robots;
@@ -378,6 +538,8 @@ struct CollisionScene::Impl {
   std::set<std::pair<BodyId, BodyId>> allowed;  // explicit allowCollision pairs (a < b)
   std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>>
       bvh_cache;
+  // Robot link meshes: their hull when it is used (null: the BVH), by mesh.
+  std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>> hull_cache;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
       std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
 
@@ -428,6 +590,25 @@ struct CollisionScene::Impl {
                   if (i < 0 || i >= nv) fail("triangle index out of range");
               auto& slot = bvh_cache[s.mesh.get()];
               if (!slot.second) slot = {s.mesh, makeBvh(*s.mesh)};
+              if (b.kind == BodyKind::RobotLink) {
+                // A closed, nearly convex link mesh is its hull: solid, and GJK instead of BVH.
+                auto& hull = hull_cache[s.mesh.get()];
+                if (!hull.first) {
+                  hull.first = s.mesh;
+                  try {
+                    const MeshHull h = convexHullOf(*s.mesh);
+                    if (h.closed ? h.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * h.mesh_volume_m3
+                                 : h.max_gap_m <= kRobotHullMaxGap_m)
+                      hull.second = makeConvex(h.hull);
+                  } catch (const GeometryError&) {
+                    // flat: stays a BVH surface
+                  }
+                }
+                if (hull.second) {
+                  pieces.push_back(hull.second);
+                  return;
+                }
+              }
               pieces.push_back(slot.second);
             },
             [&](const Prism& s) {

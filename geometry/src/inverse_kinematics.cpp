@@ -151,6 +151,22 @@ const char* toString(IkStatus status) {
   return "?";
 }
 
+ToolFrame graspToolFrame(const RobotModel& robot) {
+  const std::string suffix = "_grasptarget";
+  for (std::size_t l = 0; l < robot.links().size(); ++l) {
+    const std::string& n = robot.links()[l].name;
+    if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return {static_cast<int>(l), Isometry3d::Identity()};
+  }
+  return {static_cast<int>(robot.links().size()) - 1, Isometry3d::Identity()};
+}
+
+int handLinkOf(const RobotModel& robot) {
+  const int tool = graspToolFrame(robot).link;
+  const int joint = robot.links()[tool].parent_joint;
+  return joint >= 0 ? robot.joints()[joint].parent_link : tool;
+}
+
 Isometry3d toolPose(const RobotModel& robot, const ToolFrame& tool, const Eigen::VectorXd& q) {
   if (tool.link < 0 || tool.link >= static_cast<int>(robot.links().size()))
     throw GeometryError("toolPose: robot '" + robot.name() + "' has no link " +

@@ -259,7 +259,7 @@ class Loader {
     YAML::Node root = parse();
     const Reader& r = reader_;
     r.checkKeys(root, "problem",
-                {"weave", "name", "world", "regions", "containers", "objects", "robots", "goals", "pddl"},
+                {"weave", "name", "world", "regions", "containers", "objects", "robots", "goals", "pddl", "init"},
                 {"world"});
     Problem p;
     p.file = path_;
@@ -272,12 +272,18 @@ class Loader {
     forEach(root["regions"], "regions", [&](const YAML::Node& n) { readRegion(n, p); });
     forEach(root["containers"], "containers", [&](const YAML::Node& n) { readContainer(n, p); });
     forEach(root["objects"], "objects", [&](const YAML::Node& n) { readObject(n, p); });
+    checkStacking(p);
     forEach(root["robots"], "robots", [&](const YAML::Node& n) { readRobot(n, p); });
     forEach(root["goals"], "goals", [&](const YAML::Node& n) { readGoal(n, p); });
     if (root["pddl"]) {
       p.pddl_where = r.at(root["pddl"]);
       p.pddl_domain = r.resolvePath(root["pddl"], "pddl domain").string();
     }
+    forEach(root["init"], "init", [&](const YAML::Node& n) {
+      p.init_facts.push_back(r.string(n, "init fact"));
+      p.init_where.push_back(r.at(n));
+      checkFact(n, p.init_facts.back(), "init fact");
+    });
     checkInitialState(p);
     return p;
   }
@@ -329,12 +335,17 @@ class Loader {
     if ((p.floor_min_m.array() >= p.floor_max_m.array()).any())
       r.fail(w["floor"], "floor min must be below floor max in x and y");
     forEach(w["obstacles"], "world obstacles", [&](const YAML::Node& n) {
-      r.checkKeys(n, "obstacle", {"name", "shape", "pose"}, {"name", "shape", "pose"});
+      r.checkKeys(n, "obstacle", {"name", "shape", "pose", "present_unless"}, {"name", "shape", "pose"});
       Obstacle o;
       o.name = newName(n["name"], "obstacle");
       o.where = r.at(n);
       o.shape = readShape(r, n["shape"], "obstacle '" + o.name + "' shape");
       o.X_WO = r.pose(n["pose"], "obstacle '" + o.name + "' pose");
+      if (n["present_unless"]) {
+        o.present_unless = r.string(n["present_unless"], "obstacle '" + o.name + "' present_unless");
+        o.present_unless_where = r.at(n["present_unless"]);
+        checkFact(n["present_unless"], o.present_unless, "present_unless fact");
+      }
       p.obstacles.push_back(std::move(o));
     });
   }
@@ -387,7 +398,7 @@ class Loader {
 
   void readObject(const YAML::Node& n, Problem& p) {
     const Reader& r = reader_;
-    r.checkKeys(n, "object", {"name", "class", "shape", "pose", "mass", "hands", "grasps", "clutter"},
+    r.checkKeys(n, "object", {"name", "class", "shape", "pose", "mass", "hands", "grasps", "clutter", "may_stand_on"},
                 {"name", "shape", "pose"});
     Object o;
     o.name = newName(n["name"], "object");
@@ -406,11 +417,17 @@ class Loader {
       o.hands = static_cast<GraspHands>(h);
     }
     if (n["clutter"]) o.clutter = r.boolean(n["clutter"], what + " clutter");
+    if (n["may_stand_on"]) {  // names are checked once every object is read (checkStacking)
+      o.may_stand_on_where = r.at(n["may_stand_on"]);
+      o.may_stand_on.emplace();
+      forEach(n["may_stand_on"], what + " may_stand_on",
+              [&](const YAML::Node& s) { o.may_stand_on->push_back(r.name(s, what + " may_stand_on")); });
+    }
     o.grasps.where = r.at(n);
     o.grasps.families = {"side", "top"};
     if (n["grasps"]) {
       const YAML::Node& g = n["grasps"];
-      r.checkKeys(g, what + " grasps", {"generate", "top_count", "poses"});
+      r.checkKeys(g, what + " grasps", {"generate", "top_count", "poses", "templates", "template_count"});
       o.grasps.where = r.at(g);
       o.grasps.families.clear();
       forEach(g["generate"], what + " grasps generate", [&](const YAML::Node& f) {
@@ -425,8 +442,23 @@ class Loader {
       forEach(g["poses"], what + " grasps poses", [&](const YAML::Node& gp) {
         o.grasps.explicit_X_OG.push_back(r.pose(gp, what + " grasp pose"));
       });
-      if (o.grasps.families.empty() && o.grasps.explicit_X_OG.empty())
-        r.fail(g, what + " has no grasps: generate a family or give poses");
+      forEach(g["templates"], what + " grasps templates", [&](const YAML::Node& t) {
+        r.checkKeys(t, what + " grasp template", {"pose", "axis", "type"}, {"pose", "axis"});
+        geometry::GraspTemplate gt;
+        gt.X_OT = r.pose(t["pose"], what + " grasp template pose");
+        gt.axis_O = r.vec3(t["axis"], what + " grasp template axis");
+        if (!(gt.axis_O.norm() > 1e-9)) r.fail(t["axis"], what + " grasp template axis must not be zero");
+        gt.axis_O.normalize();
+        if (t["type"]) gt.type = r.name(t["type"], what + " grasp template type");
+        o.grasps.templates.push_back(gt);
+      });
+      if (g["template_count"]) {
+        o.grasps.template_count = r.integer(g["template_count"], what + " grasps template_count");
+        if (o.grasps.template_count < 1 || o.grasps.template_count > 360)
+          r.fail(g["template_count"], what + " grasps template_count must be in 1..360");
+      }
+      if (o.grasps.families.empty() && o.grasps.explicit_X_OG.empty() && o.grasps.templates.empty())
+        r.fail(g, what + " has no grasps: generate a family or give poses or templates");
     }
     p.objects.push_back(std::move(o));
   }
@@ -592,6 +624,8 @@ class Loader {
         g.target = r.string(n["on"], "goal support object");
         if (!p.findObject(g.target)) r.fail(n["on"], "goal names unknown object '" + g.target + "' to stand on");
         if (g.target == g.subject) r.fail(n["on"], "object '" + g.subject + "' cannot stand on itself");
+        if (!mayStandOn(*o, *p.findObject(g.target)))
+          r.fail(n["on"], "goal puts '" + g.subject + "' on '" + g.target + "', which is not in its may_stand_on");
         p.goals.push_back(g);
         return;
       }
@@ -632,7 +666,7 @@ class Loader {
   }
 
   // A fact is one atom, (name arg...), or its negation (not (name arg...)).
-  void checkFact(const YAML::Node& node, const std::string& fact) {
+  void checkFact(const YAML::Node& node, const std::string& fact, const std::string& what = "goal fact") {
     std::vector<std::string> tokens;
     for (std::size_t i = 0; i < fact.size();) {
       const char c = fact[i];
@@ -666,7 +700,24 @@ class Loader {
       end = atomEnd(0);
     }
     if (end == 0 || end != tokens.size())
-      reader_.fail(node, "goal fact '" + fact + "' must be one atom such as (door-open) or (not (at key room))");
+      reader_.fail(node, what + " '" + fact + "' must be one atom such as (door-open) or (not (at key room))");
+  }
+
+  // may_stand_on names objects, and every object that starts on another is allowed there.
+  void checkStacking(const Problem& p) {
+    for (const Object& o : p.objects) {
+      if (!o.may_stand_on) continue;
+      for (const std::string& n : *o.may_stand_on) {
+        if (!p.findObject(n))
+          throw ProblemError(o.may_stand_on_where, "object '" + o.name + "' may_stand_on names unknown object '" + n + "'");
+        if (n == o.name) throw ProblemError(o.may_stand_on_where, "object '" + o.name + "' cannot stand on itself");
+      }
+    }
+    for (const Object& top : p.objects)
+      for (const Object& below : p.objects)
+        if (&top != &below && !mayStandOn(top, below) && objectOn(top, top.X_WO_initial, below, below.X_WO_initial))
+          throw ProblemError(top.pose_where, "object '" + top.name + "' starts on '" + below.name +
+                                                 "', which is not in its may_stand_on");
   }
 
   void checkInitialState(const Problem& p) {

@@ -123,19 +123,51 @@ double maxDelta(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::
   return d;
 }
 
-// Certified clearance of the straight segment a -> b; stops early once below `stop_below`.
-double segmentClearance(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                        double stop_below = -std::numeric_limits<double>::infinity()) {
-  const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(m, a, b) / kCertifyPiece_m)));
-  Eigen::VectorXd q_prev = a, d_prev = cappedDistances(m, a, nullptr);
-  double c = std::numeric_limits<double>::infinity();
-  for (int p = 1; p <= pieces; ++p) {
-    const Eigen::VectorXd q = a + (b - a) * (static_cast<double>(p) / pieces);
-    const Eigen::VectorXd d = cappedDistances(m, q, nullptr);
-    c = std::min(c, segmentBound(m, d_prev, d, q_prev, q));
-    if (c < stop_below) return c;
-    q_prev = q;
-    d_prev = d;
+// Smallest entry; +inf for a model without moving bodies.
+double minOf(const Eigen::VectorXd& d) { return d.size() ? d.minCoeff() : std::numeric_limits<double>::infinity(); }
+
+struct Sample {
+  Eigen::VectorXd q, d;  // a configuration and its capped distances
+};
+
+Sample sample(const ClearanceModel& m, const Eigen::VectorXd& q) { return {q, cappedDistances(m, q, nullptr)}; }
+
+// Certified clearance of the straight segment a -> b by halving it. Halving a piece never lowers
+// its bound: d(mid) >= d(b) - delta/2 (distance is 1-Lipschitz in the points' positions, and
+// no point moves more than delta/2 along the half), so (d(a) + d(mid) - delta/2) / 2 >=
+// (d(a) + d(b) - delta) / 2. Every set of pieces therefore gives a valid lower bound, and a piece
+// is only halved while that can matter:
+// - a test (`enough` finite): is the clearance at least `enough`? A piece whose bound reaches it
+//   is kept; a sampled state below it (every piece ending there has a bound at most its
+//   distance) or a piece of at most kCertifyPiece_m still below it ends the test with a value
+//   below `enough`.
+// - a measure (`enough` infinite): pieces are halved until their bound is within
+//   min(closest / 2, kCertifyPiece_m / 2) of the closest state sampled so far (`closest`, shared
+//   over a path; the true clearance is at most it), or no body point moves more than
+//   kCertifyPiece_m along them.
+double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& b, double enough, double& closest) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const bool test = enough < kInf;
+  closest = std::min({closest, minOf(a.d), minOf(b.d)});
+  if (test && closest < enough) return closest;
+  double c = kInf;
+  std::vector<std::pair<Sample, Sample>> stack;
+  stack.emplace_back(a, b);
+  while (!stack.empty()) {
+    auto [l, r] = std::move(stack.back());
+    stack.pop_back();
+    const double bound = segmentBound(m, l.d, r.d, l.q, r.q);
+    const double slack = std::clamp(0.5 * closest, 0.0, 0.5 * kCertifyPiece_m);
+    if (bound >= (test ? enough : closest - slack) || maxDelta(m, l.q, r.q) <= kCertifyPiece_m) {
+      c = std::min(c, bound);
+      if (c < enough && test) return c;
+      continue;
+    }
+    Sample mid = sample(m, 0.5 * (l.q + r.q));
+    closest = std::min(closest, minOf(mid.d));
+    if (test && closest < enough) return closest;
+    stack.emplace_back(mid, std::move(r));
+    stack.emplace_back(std::move(l), std::move(mid));
   }
   return c;
 }
@@ -153,6 +185,22 @@ std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path) {
       const double dl = (L.array() * (path[i + 1] - path[i]).array().abs()).sum();
       out.push_back(0.5 * (d[i][k] + d[i + 1][k] - dl));
     }
+  return out;
+}
+
+// The margin each row (segment i, body k, at i * K + k) keeps: `margin`, except on the first and
+// last segment where an end's own clearance is below twice the margin: half of it there. A row's
+// certificate is at most the smaller clearance of its two ends (the bound is 1-Lipschitz), so a
+// row at an end closer than the margin could never hold; half of the end's clearance can, with a
+// short first (last) segment.
+std::vector<double> rowMargins(const Eigen::VectorXd& d_start, const Eigen::VectorXd& d_end, int segments,
+                               double margin) {
+  const int K = static_cast<int>(d_start.size());
+  std::vector<double> out(static_cast<std::size_t>(segments * K), margin);
+  for (int k = 0; k < K; ++k) {
+    out[k] = std::min(out[k], 0.5 * d_start[k]);
+    out[(segments - 1) * K + k] = std::min(out[(segments - 1) * K + k], 0.5 * d_end[k]);
+  }
   return out;
 }
 
@@ -186,10 +234,9 @@ class SmoothingNlp : public Ipopt::TNLP {
 
  public:
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
-               const std::vector<char>& active, Clock::time_point deadline)
+               const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
-        K_(model.numBodies()), deadline_(deadline), margin_(o.margin_m + kConstraintTol), feasible_margin_(o.margin_m),
-        active_(active) {
+        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
       cv_.push_back(o.velocity_weight * M * W[j] * W[j]);
@@ -250,7 +297,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       x_u[v] = 2e19;
     }
     for (int c = 0; c < numClearanceRows(); ++c) {
-      g_l[c] = margin_;
+      g_l[c] = row_margin_[rows_[c].first * K_ + rows_[c].second] + kConstraintTol;
       g_u[c] = 2e19;
     }
     for (int c = numClearanceRows(); c < numClearanceRows() + num_move_rows_; ++c) {
@@ -307,7 +354,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
       g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
       // The certificate itself, with |dq| for the slack: what decides feasibility below.
-      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)));
+      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)) - row_margin_[i * K_ + k]);
     }
     for (const Move& mv : moves_) {
       const double dq = q_[mv.i + 1][mv.j] - q_[mv.i][mv.j];
@@ -321,9 +368,9 @@ class SmoothingNlp : public Ipopt::TNLP {
     }
     // Remember the best feasible point seen (iterates and trial points alike), checked on every
     // row, active or not.
-    if (worst >= feasible_margin_) {
+    if (worst >= 0.0) {
       const double f = objective();
-      if (f < best_f_ && fullWorst(q_) >= feasible_margin_) {
+      if (f < best_f_ && fullWorst(q_) >= 0.0) {
         best_f_ = f;
         best_ = q_;
       }
@@ -430,7 +477,8 @@ class SmoothingNlp : public Ipopt::TNLP {
     return s;
   }
 
-  // The smallest certificate over all rows (active or not) at the loaded point; D_ is current
+  // The smallest certificate less its row's margin over all rows (active or not) at the loaded
+  // point (>= 0: feasible); D_ is current
   // (evaluate) at the waypoints the active rows need, the others are queried here.
   double fullWorst(const Path& q) const {
     std::vector<Eigen::VectorXd> d(N_);
@@ -438,7 +486,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     double worst = std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < N_; ++i)
       for (int k = 0; k < K_; ++k)
-        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(m_.pointSpeedBound(k), i)));
+        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(m_.pointSpeedBound(k), i)) - row_margin_[i * K_ + k]);
     return worst;
   }
 
@@ -499,7 +547,7 @@ class SmoothingNlp : public Ipopt::TNLP {
   Path q_;
   int n_, N_, K_;
   Clock::time_point deadline_;
-  double margin_, feasible_margin_;
+  std::vector<double> row_margin_;  // row (i, k) at i * K + k keeps at least this (meters)
   std::vector<double> cv_, ca_, t_;
   std::vector<Eigen::VectorXd> D_;
   std::vector<Eigen::MatrixXd> G_;
@@ -535,8 +583,11 @@ const char* describe(Ipopt::SolverReturn s) {
   }
 }
 
-// The warm start: segments at most max_segment long (W metric), then split where the certified
-// clearance of a segment is below twice the margin.
+// The warm start: segments at most max_segment long (W metric), then halved where the certified
+// clearance of a piece is below what the NLP needs with some room: its row margin (rowMargins)
+// plus half of what is left up to the clearance of its ends, at most twice the margin. A piece
+// whose ends are not clearer than its row margin is not halved: halving cannot fix it (its bound
+// is at most the smaller clearance of its ends).
 Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o, const Eigen::VectorXd& W,
              Clock::time_point deadline) {
   Path even{path.front()};
@@ -552,14 +603,24 @@ Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& 
   for (const Eigen::VectorXd& q : even) nodes.push_back({q, cappedDistances(m, q, nullptr)});
   Path out{nodes.front().q};
   int budget = o.max_waypoints - static_cast<int>(nodes.size());
+  const double start_margin = std::min(o.margin_m, 0.5 * minOf(nodes.front().d));
+  const double end_margin = std::min(o.margin_m, 0.5 * minOf(nodes.back().d));
+  auto needsSplit = [&](const Node& l, const Node& r, bool first, bool last) {
+    double row = o.margin_m;
+    if (first) row = std::min(row, start_margin);
+    if (last) row = std::min(row, end_margin);
+    const double ends = std::min(minOf(l.d), minOf(r.d));
+    if (!(ends > row)) return false;
+    return segmentBound(m, l.d, r.d, l.q, r.q) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
+  };
   Node left = nodes.front();
   // Depth-first halving of each segment, left to right.
   for (std::size_t i = 1; i < nodes.size(); ++i) {
     std::vector<std::pair<Node, int>> stack{{nodes[i], 0}};
     while (!stack.empty()) {
       auto [right, depth] = stack.back();
-      if (depth < o.max_splits && budget > 0 && Clock::now() < deadline &&
-          segmentBound(m, left.d, right.d, left.q, right.q) < 2 * o.margin_m) {
+      const bool first = out.size() == 1, last = i + 1 == nodes.size() && stack.size() == 1;
+      if (depth < o.max_splits && budget > 0 && Clock::now() < deadline && needsSplit(left, right, first, last)) {
         Eigen::VectorXd mid = 0.5 * (left.q + right.q);
         Node mnode{mid, cappedDistances(m, mid, nullptr)};
         stack.back().second = depth + 1;
@@ -750,20 +811,29 @@ int replayPath(const ClearanceModel& m, const Path& path, const Eigen::VectorXd&
 }
 
 double certifiedClearance(const ClearanceModel& m, const Path& path) {
-  if (path.size() == 1) return cappedDistances(m, path.front(), nullptr).minCoeff();
-  double c = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) c = std::min(c, segmentClearance(m, path[i], path[i + 1]));
+  if (path.size() == 1) return minOf(cappedDistances(m, path.front(), nullptr));
+  double c = std::numeric_limits<double>::infinity(), closest = c;
+  std::vector<Sample> samples;
+  for (const Eigen::VectorXd& q : path) samples.push_back(sample(m, q));
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    c = std::min(c, segmentClearance(m, samples[i], samples[i + 1], std::numeric_limits<double>::infinity(), closest));
   return c;
 }
 
 Path shortcutPath(const ClearanceModel& m, const Path& path, double margin_m, Clock::time_point deadline) {
   if (path.size() <= 2) return path;
   Path out{path.front()};
+  std::vector<Sample> samples(path.size());  // distances at the waypoints, each queried once
+  auto at = [&](std::size_t k) -> const Sample& {
+    if (samples[k].d.size() == 0) samples[k] = sample(m, path[k]);
+    return samples[k];
+  };
   std::size_t i = 0;
   while (i + 1 < path.size()) {
     std::size_t next = i + 1;  // the original segment, if nothing longer is certified
     for (std::size_t j = path.size() - 1; j > i + 1 && Clock::now() < deadline; --j)
-      if (segmentClearance(m, path[i], path[j], margin_m) >= margin_m) {
+      if (double closest = std::numeric_limits<double>::infinity();
+          segmentClearance(m, at(i), at(j), margin_m, closest) >= margin_m) {
         next = j;
         break;
       }
@@ -822,21 +892,34 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   if (warm.size() >= 3) {
     // The active set: rows within active_band_m of the margin on the warm start (all rows when
     // the band is infinite), grown by the rows a candidate violates (at most max_rounds solves).
+    const std::vector<double> row_margin =
+        rowMargins(cappedDistances(model, warm.front(), nullptr), cappedDistances(model, warm.back(), nullptr),
+                   static_cast<int>(warm.size()) - 1, o.margin_m);
     std::vector<char> active;
-    for (const double c : rowCertificates(model, warm)) active.push_back(!(c >= o.margin_m + o.active_band_m));
+    {
+      const std::vector<double> cert = rowCertificates(model, warm);
+      for (std::size_t row = 0; row < cert.size(); ++row)
+        active.push_back(!(cert[row] >= row_margin[row] + o.active_band_m));
+    }
     Path candidate_path;
     for (int round = 0; round < kMaxRounds; ++round) {
-    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, deadline);
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, deadline);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetIntegerValue("max_iter", o.max_iterations);
     app->Options()->SetNumericValue("tol", o.tolerance);
     app->Options()->SetNumericValue("acceptable_tol", 10 * o.tolerance);
-    app->Options()->SetIntegerValue("acceptable_iter", 3);
+    app->Options()->SetIntegerValue("acceptable_iter", 1);
     app->Options()->SetNumericValue("constr_viol_tol", kConstraintTol);
     app->Options()->SetNumericValue("acceptable_constr_viol_tol", kConstraintTol);
     app->Options()->SetStringValue("mu_strategy", "adaptive");
+    // The quality-function oracle (the default of the adaptive strategy) solves the KKT system
+    // several times per iteration; on these small systems MUMPS's fixed cost per call dominates,
+    // so the probing oracle (two solves) and no forced refinement step are much cheaper per
+    // iteration, with about as many iterations.
+    app->Options()->SetStringValue("mu_oracle", "probing");
+    app->Options()->SetIntegerValue("min_refinement_steps", 0);
     const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
     app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, std::min(remaining, 1e6)));
     const Clock::time_point t_ipopt = Clock::now();
@@ -859,7 +942,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     const std::vector<double> cert = rowCertificates(model, *candidate);
     bool grown = false;
     for (std::size_t row = 0; row < cert.size(); ++row)
-      if (cert[row] < o.margin_m && !active[row]) active[row] = grown = true;
+      if (cert[row] < row_margin[row] && !active[row]) active[row] = grown = true;
     if (!grown) {  // the active rows hold as Ipopt enforced them, the others by the check above
       candidate_path = *candidate;
       break;

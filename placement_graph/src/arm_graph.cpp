@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <tuple>
 
 #include "weave/geometry/collision_scene.h"
+#include "weave/placement_graph/base_stations.h"
 #include "weave/placement_graph/placement_graph.h"
 #include "weave/problem/problem_scene.h"
 
@@ -22,6 +24,7 @@ struct Spot {
   double yaw_rad = 0;
   double surface_z_m = 0;  // top of what level 0 stands on
   std::string where;       // "initial of block_c", "in table_top"
+  std::vector<int> stations;  // mobile base: indices into ArmGraph::stations, nearest first
 };
 
 class ArmBuilder {
@@ -36,19 +39,8 @@ class ArmBuilder {
     const geometry::RobotModel& model = *robot.model;
     robot_id_ = ps_.robots[0];
     geometry::allowCoupledFingers(ps_.scene, robot_id_);
-    // The tool frame: the link named "*_grasptarget" (the validator finds the hand the same way).
-    int tool_link = static_cast<int>(model.links().size()) - 1;
-    const std::string suffix = "_grasptarget";
-    for (std::size_t l = 0; l < model.links().size(); ++l) {
-      const std::string& n = model.links()[l].name;
-      if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
-        tool_link = static_cast<int>(l);
-        break;
-      }
-    }
-    g.tool = {tool_link, Isometry3d::Identity()};
-    const int joint = model.links()[tool_link].parent_joint;
-    g.hand_link = joint >= 0 ? model.joints()[joint].parent_link : tool_link;
+    g.tool = geometry::graspToolFrame(model);  // the validator finds the hand the same way
+    g.hand_link = geometry::handLinkOf(model);
     for (const Goal& goal : p_.goals)
       if (goal.kind == GoalKind::Fact || goal.kind == GoalKind::RobotAt || goal.kind == GoalKind::RobotIn)
         throw UnsupportedProblem("arm problems take object goals only ('in' a region, 'on' an object)");
@@ -56,7 +48,22 @@ class ArmBuilder {
     addFloorEdges(ps_.scene, p_);
 
     if (!stackLevels(g)) return g;
-    makeSpots();
+    g.mobile = model.baseType() == geometry::BaseType::Planar;
+    if (g.mobile) {
+      regionStations(g);
+      if (g.timed_out) return g;
+    }
+    makeSpots(g);
+    if (g.mobile) {
+      spotStations(g);
+      if (g.timed_out) return g;
+    }
+    // One level above the tallest goal tower or initial stack: room for an intermediate stack,
+    // without a level per object in every spot (blocks 8 would otherwise have 8).
+    int needed = 0;
+    for (std::size_t o = 0; o < p_.objects.size(); ++o) needed = std::max({needed, chain_level_[o] + 1, initial_level_[o] + 1});
+    levels_ = std::min(levels_, needed + 1);
+    g.levels = levels_;
     g.task.robot_hands = 1;
     g.configs.push_back({robot.q_start, "start"});
     g.task.num_configs = 1;
@@ -117,21 +124,24 @@ class ArmBuilder {
         return false;
       }
     }
+    // Levels are heights: stacked objects share one height (and are centered on their frame in
+    // z); their footprints may differ. half_ is the largest half footprint and the common half height.
     const geometry::Aabb b0 = geometry::boundsOf(p_.objects[0].shape, Isometry3d::Identity());
+    half_ = (b0.max_m - b0.min_m) / 2;
     for (const Object& o : p_.objects) {
       const geometry::Aabb b = geometry::boundsOf(o.shape, Isometry3d::Identity());
-      if (!std::holds_alternative<geometry::Box>(o.shape) || !b.min_m.isApprox(b0.min_m, 1e-9) ||
-          !b.max_m.isApprox(b0.max_m, 1e-9)) {
+      half_.head<2>() = half_.head<2>().cwiseMax((b.max_m - b.min_m).head<2>() / 2);
+      if (std::abs(b.min_m.z() - b0.min_m.z()) > 1e-9 || std::abs(b.max_m.z() - b0.max_m.z()) > 1e-9) {
         if (stacking)
-          throw UnsupportedProblem("stacking needs objects with identical box shapes; '" + o.name + "' differs");
-        same_boxes_ = false;
+          throw UnsupportedProblem("stacking needs objects of one height (z extent); '" + o.name + "' differs from '" +
+                                   p_.objects[0].name + "'");
+        same_heights_ = false;
       }
     }
-    half_ = (b0.max_m - b0.min_m) / 2;
     for (const Object& o : p_.objects)
       if (geometry::boundsOf(o.shape, o.X_WO_initial).min_m.z() > supportZ(o.X_WO_initial.translation().head<2>()) + 0.5 * half_.z())
         stacking = true;
-    levels_ = stacking && same_boxes_ ? std::min<int>(n, options_.max_levels) : 1;
+    levels_ = stacking && same_heights_ ? std::min<int>(n, options_.max_levels) : 1;
     for (int a = 0; a < n; ++a)
       if (chain_level_[a] >= levels_) {
         g.infeasible_reason = "the tower of object '" + p_.objects[a].name + "' needs more than " +
@@ -169,7 +179,7 @@ class ArmBuilder {
     return false;
   }
 
-  void makeSpots() {
+  void makeSpots(const ArmGraph& g) {
     // Initial stacks: the lowest object of each (x, y) gives the spot.
     std::vector<int> order(p_.objects.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -183,7 +193,7 @@ class ArmBuilder {
       const Vector2d xy = X.translation().head<2>();
       int on = -1;
       for (int b : order)
-        if (b != o && initial_spot_[b] >= 0 && same_boxes_ && (spots_[initial_spot_[b]].xy_m - xy).norm() < 0.25 * half_.x() &&
+        if (b != o && initial_spot_[b] >= 0 && same_heights_ && (spots_[initial_spot_[b]].xy_m - xy).norm() < 0.25 * half_.x() &&
             std::abs(X.translation().z() - p_.objects[b].X_WO_initial.translation().z() - levelPitch()) < kRestTolerance_m)
           on = b;
       if (on >= 0) {
@@ -193,10 +203,19 @@ class ArmBuilder {
       }
       initial_spot_[o] = static_cast<int>(spots_.size());
       const double bottom = geometry::boundsOf(p_.objects[o].shape, X).min_m.z();
-      spots_.push_back({xy, yawOf(X), bottom - options_.rest_gap_m, "initial of " + p_.objects[o].name});
+      spots_.push_back({xy, yawOf(X), bottom - options_.rest_gap_m, "initial of " + p_.objects[o].name, {}});
     }
-    for (const Region& r : p_.regions) {
+    for (std::size_t ri = 0; ri < p_.regions.size(); ++ri) {
+      const Region& r = p_.regions[ri];
       if (r.on.empty()) continue;
+      // Mobile base: the cells nearest to a station of the region first (the arm reaches about
+      // 0.8 m, the middle of a deep table may be out of reach from every side).
+      auto key = [&](const Vector2d& c) {
+        if (!g.mobile) return 0.0;
+        double d = std::numeric_limits<double>::infinity();
+        for (int st : region_stations_[ri]) d = std::min(d, (g.stations[st].head<2>() - c).norm());
+        return std::isfinite(d) ? d : 0.0;
+      };
       Vector2d lo = Vector2d::Constant(1e18), hi = Vector2d::Constant(-1e18);
       for (const Vector2d& v : r.polygon_W_m) {
         lo = lo.cwiseMin(v);
@@ -213,16 +232,67 @@ class ArmBuilder {
           bool inside = true;
           for (double sx : {-1.0, 1.0})
             for (double sy : {-1.0, 1.0}) inside = inside && pointInPolygon(c + Vector2d(sx * half_.x(), sy * half_.y()), r.polygon_W_m);
-          if (inside) cells.push_back({(c - center).norm(), c});
+          if (inside) cells.push_back({g.mobile ? key(c) : (c - center).norm(), c});
         }
       std::stable_sort(cells.begin(), cells.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       int taken = 0;
       for (const auto& cell : cells) {
         if (taken >= options_.max_spots_per_region) break;
         if (overlapsSpot(cell.second)) continue;
-        spots_.push_back({cell.second, 0.0, r.z_m, "in " + r.name});
+        spots_.push_back({cell.second, 0.0, r.z_m, "in " + r.name, {}});
         ++taken;
       }
+    }
+  }
+
+  // Mobile base: the stations of every support region, then each spot's nearest stations (those
+  // of the regions it is in; a spot in no region, e.g. an initial pose on an obstacle, gets the
+  // stations of a 0.3 m square around it).
+  void regionStations(ArmGraph& g) {
+    region_stations_.assign(p_.regions.size(), {});
+    for (std::size_t i = 0; i < p_.regions.size() && !g.timed_out; ++i)
+      if (!p_.regions[i].on.empty()) region_stations_[i] = stationsOf(g, p_.regions[i]);
+  }
+
+  std::vector<int> stationsOf(ArmGraph& g, const Region& region) {
+    const Robot& robot = p_.robots[0];
+    BaseStationOptions so = options_.stations;
+    so.tool_link = robot.model->links()[g.tool.link].name;
+    so.ik.seed = options_.seed;
+    const BaseStationResult r = chooseBaseStations(p_, robot, region, so, deadline_);
+    g.timed_out = g.timed_out || r.timed_out;
+    std::vector<int> out;
+    for (const BaseStation& s : r.stations) {
+      out.push_back(static_cast<int>(g.stations.size()));
+      g.stations.push_back(s.xyt);
+    }
+    return out;
+  }
+
+  void spotStations(ArmGraph& g) {
+    const std::vector<std::vector<int>>& of_region = region_stations_;
+    for (Spot& spot : spots_) {
+      if (g.timed_out) return;
+      std::vector<int> near;
+      bool in_region = false;
+      for (std::size_t i = 0; i < p_.regions.size(); ++i)
+        if (!p_.regions[i].on.empty() && pointInPolygon(spot.xy_m, p_.regions[i].polygon_W_m)) {
+          in_region = true;
+          near.insert(near.end(), of_region[i].begin(), of_region[i].end());
+        }
+      if (!in_region) {
+        Region around;
+        around.name = "around " + spot.where;
+        around.z_m = spot.surface_z_m;
+        for (const Vector2d& d : {Vector2d(-1, -1), Vector2d(1, -1), Vector2d(1, 1), Vector2d(-1, 1)})
+          around.polygon_W_m.push_back(spot.xy_m + 0.15 * d);
+        near = stationsOf(g, around);
+      }
+      auto dist = [&](int s) { return (g.stations[s].head<2>() - spot.xy_m).norm(); };
+      near.erase(std::remove_if(near.begin(), near.end(), [&](int s) { return dist(s) > options_.station_reach_m; }), near.end());
+      std::stable_sort(near.begin(), near.end(), [&](int a, int b) { return dist(a) < dist(b); });
+      if (static_cast<int>(near.size()) > options_.stations_per_spot) near.resize(options_.stations_per_spot);
+      spot.stations = near;
     }
   }
 
@@ -232,7 +302,7 @@ class ArmBuilder {
     go.top = std::find(obj.grasps.families.begin(), obj.grasps.families.end(), "top") != obj.grasps.families.end();
     go.side = std::find(obj.grasps.families.begin(), obj.grasps.families.end(), "side") != obj.grasps.families.end();
     go.top_count = obj.grasps.top_count;
-    if (!go.top && !go.side && obj.grasps.explicit_X_OG.empty()) go.top = true;
+    if (!go.top && !go.side && obj.grasps.explicit_X_OG.empty() && obj.grasps.templates.empty()) go.top = true;
     ArmObjectGraph& og = g.objects[o];
     const geometry::GripperSpec gripper = geometry::pandaGripper();
     if (go.top || go.side) og.grasps = geometry::generateGrasps(obj.shape, go, gripper).grasps;
@@ -240,6 +310,11 @@ class ArmBuilder {
       geometry::Grasp gr = geometry::explicitGrasp("explicit_" + std::to_string(i), obj.grasps.explicit_X_OG[i], &obj.shape, gripper);
       if (!geometry::graspProblem(gr, gripper)) og.grasps.push_back(gr);
     }
+    for (std::size_t i = 0; i < obj.grasps.templates.size(); ++i)
+      for (geometry::Grasp& gr : geometry::graspsFromTemplate(obj.grasps.templates[i], obj.grasps.template_count, &obj.shape, gripper,
+                                                              static_cast<int>(i))
+                                     .grasps)
+        og.grasps.push_back(std::move(gr));
     // X_LO: the hand link L relative to the tool frame G is fixed (X_GL), so X_LO = X_GL * X_GO.
     const geometry::RobotModel& model = *p_.robots[0].model;
     const std::vector<Isometry3d> X_WL = model.forwardKinematics(model.neutralConfiguration());
@@ -247,9 +322,48 @@ class ArmBuilder {
     for (const geometry::Grasp& gr : og.grasps) og.X_LO.push_back(X_LG * gr.X_OG.inverse());
   }
 
-  Isometry3d spotPose(const Spot& s, int level) const {
-    const double z = s.surface_z_m + options_.rest_gap_m + half_.z() + level * levelPitch();
+  // Object o's frame need not be at its middle (the benchmark's meshes start at their bottom).
+  Isometry3d spotPose(int o, const Spot& s, int level) const {
+    const double bottom_O = geometry::boundsOf(p_.objects[o].shape, Isometry3d::Identity()).min_m.z();
+    const double z = s.surface_z_m + options_.rest_gap_m - bottom_O + level * levelPitch();
     return geometry::poseFromXyzRpy({s.xy_m.x(), s.xy_m.y(), z}, {0, 0, s.yaw_rad});
+  }
+
+  // Does object o at X_WO penetrate a static body (an obstacle hovering over a stack, a rod
+  // that does not pass through its hole) deeper than the contact tolerance?
+  bool hitsStatic(int o, const Isometry3d& X_WO) {
+    geometry::CollisionScene& s = ps_.scene;
+    const BodyId b = ps_.object_bodies[o];
+    s.setEnabled(b, true);
+    s.setBodyPose(b, X_WO);
+    bool hit = false;
+    for (const geometry::CollisionPair& pair : s.findCollisions(b)) {
+      const BodyId other = pair.a == b ? pair.b : pair.a;
+      hit = hit || (s.bodyKind(other) == geometry::BodyKind::Static && s.distance(b, other).distance_m < -kContactTolerance_m);
+    }
+    s.setEnabled(b, false);
+    return hit;
+  }
+
+  // How far object o at X_WO must rise straight up before it clears every static body over its
+  // footprint (a rod through a disc), plus 1 cm; 0 when nothing is above its bottom there.
+  double clearanceLift(int o, const Isometry3d& X_WO) const {
+    const geometry::Aabb box = geometry::boundsOf(p_.objects[o].shape, X_WO);
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Obstacle& ob : p_.obstacles) {
+      const geometry::Aabb b = geometry::boundsOf(ob.shape, ob.X_WO);
+      const bool over = (b.min_m.head<2>().array() < box.max_m.head<2>().array()).all() &&
+                        (b.max_m.head<2>().array() > box.min_m.head<2>().array()).all();
+      if (over && b.max_m.z() > box.min_m.z() + kContactTolerance_m && b.min_m.z() < box.max_m.z()) top = std::max(top, b.max_m.z());
+    }
+    return std::isfinite(top) ? top - box.min_m.z() + 0.01 : 0.0;
+  }
+
+  // Object o has an 'on' goal, starts at its chain level, and does not start on its goal support.
+  bool startsOffGoalSupport(int o) const {
+    if (on_target_[o] < 0 || initial_level_[o] != chain_level_[o]) return false;
+    const Object& b = p_.objects[on_target_[o]];
+    return !objectOn(p_.objects[o], p_.objects[o].X_WO_initial, b, b.X_WO_initial);
   }
 
   void makePlacements(ArmGraph& g, int o) {
@@ -258,12 +372,25 @@ class ArmBuilder {
       for (int k = 0; k < levels_; ++k) {
         const bool initial = initial_spot_[o] == static_cast<int>(s) && initial_level_[o] == k;
         ArmPlacement pl;
-        pl.X_WO = initial ? p_.objects[o].X_WO_initial : spotPose(spots_[s], k);
+        pl.X_WO = initial ? p_.objects[o].X_WO_initial : spotPose(o, spots_[s], k);
+        if (!initial && hitsStatic(o, pl.X_WO)) {
+          ++g.pruned_placements;
+          continue;
+        }
+        pl.lift_m = clearanceLift(o, pl.X_WO);
         pl.label = initial ? "initial" : "spot " + std::to_string(s) + " level " + std::to_string(k);
         pl.spot = static_cast<int>(s);
         pl.level = k;
         if (initial) g.task.objects[o].initial_placement = static_cast<int>(og.placements.size());
         og.placements.push_back(pl);
+        // An object starting at its chain level on another object than its goal support: the
+        // initial placement keeps whatever carries it and is no goal; a twin at the same cell
+        // is the goal placement on the goal support (docs/arms.md).
+        if (initial && startsOffGoalSupport(o)) {
+          pl.X_WO = spotPose(o, spots_[s], k);
+          pl.label = "spot " + std::to_string(s) + " level " + std::to_string(k);
+          og.placements.push_back(pl);
+        }
       }
     g.task.objects[o].num_placements = static_cast<int>(og.placements.size());
     for (std::size_t p = 0; p < og.placements.size(); ++p)
@@ -272,31 +399,42 @@ class ArmBuilder {
           g.timed_out = true;
           return;
         }
-        const int c = accessConfig(g, og.placements[p].X_WO * og.grasps[k].X_OG);
-        if (c >= 0)
-          g.task.accesses.push_back({o, static_cast<int>(p), static_cast<int>(k), c, 1.0});
+        const Isometry3d X_WG = og.placements[p].X_WO * og.grasps[k].X_OG;
+        if (!g.mobile) {
+          const int c = accessConfig(g, X_WG, -1);
+          if (c >= 0) g.task.accesses.push_back({o, static_cast<int>(p), static_cast<int>(k), c, 1.0});
+          continue;
+        }
+        for (int station : spots_[og.placements[p].spot].stations) {
+          const int c = accessConfig(g, X_WG, station);
+          if (c >= 0) g.task.accesses.push_back({o, static_cast<int>(p), static_cast<int>(k), c, 1.0});
+          if (g.timed_out) return;
+        }
       }
   }
 
   // The configuration (index) holding the tool at X_WG, free of the static world; -1 if none.
-  int accessConfig(ArmGraph& g, const Isometry3d& X_WG) {
+  // station >= 0: the base locked at g.stations[station] (mobile base).
+  int accessConfig(ArmGraph& g, const Isometry3d& X_WG, int station) {
     const Vector3d t = X_WG.translation();
     const Eigen::Quaterniond q(X_WG.linear());
     const auto key = std::make_tuple(std::lround(t.x() * 1e5), std::lround(t.y() * 1e5), std::lround(t.z() * 1e5),
                                      std::lround(q.w() * 1e5), std::lround(q.x() * 1e5), std::lround(q.y() * 1e5),
-                                     std::lround(q.z() * 1e5));
+                                     std::lround(q.z() * 1e5), station);
     if (auto it = ik_cache_.find(key); it != ik_cache_.end()) return it->second;
     const Robot& robot = p_.robots[0];
     geometry::IkOptions ik;
     ik.seed = options_.seed + static_cast<std::uint32_t>(g.ik_calls);
     ik.attempts = options_.ik_attempts;
     ++g.ik_calls;
-    const geometry::IkResult r = geometry::solveIk(*robot.model, g.tool, X_WG, robot.q_start, ik, deadline_,
-                                                   geometry::sceneCollisionCheck(ps_.scene, robot_id_));
+    const geometry::IkCollisionCheck check = geometry::sceneCollisionCheck(ps_.scene, robot_id_);
+    const geometry::IkResult r =
+        station < 0 ? geometry::solveIk(*robot.model, g.tool, X_WG, robot.q_start, ik, deadline_, check)
+                    : ikAtStation(*robot.model, g.tool, X_WG, g.stations[station], robot.q_start, ik, deadline_, check);
     int c = -1;
     if (r.status == geometry::IkStatus::Solved) {
       c = static_cast<int>(g.configs.size());
-      g.configs.push_back({r.q, "access " + std::to_string(ik_cache_.size())});
+      g.configs.push_back({r.q, "access " + std::to_string(ik_cache_.size()), station});
       g.task.num_configs = c + 1;
     } else if (r.status == geometry::IkStatus::Timeout) {
       g.timed_out = true;
@@ -313,7 +451,8 @@ class ArmBuilder {
       if (goal.kind == GoalKind::ObjectIn) {
         for (std::size_t p = 0; p < og.placements.size(); ++p)
           if (objectIn(p_, p_.objects[o], og.placements[p].X_WO, goal.target) &&
-              (chain_level_[o] < 0 || og.placements[p].level == chain_level_[o]))
+              (chain_level_[o] < 0 || og.placements[p].level == chain_level_[o]) &&
+              !(static_cast<int>(p) == d.initial_placement && startsOffGoalSupport(o)))
             d.goal_placements.push_back(static_cast<int>(p));
         if (d.goal_placements.empty()) d.goal_placements.push_back(-1);  // marks "nowhere" (removed below)
       }
@@ -323,7 +462,9 @@ class ArmBuilder {
       ObjectDomain& d = g.task.objects[o];
       if (chain_level_[o] < 0 || !d.goal_placements.empty()) continue;
       for (std::size_t p = 0; p < g.objects[o].placements.size(); ++p)
-        if (g.objects[o].placements[p].level == chain_level_[o]) d.goal_placements.push_back(static_cast<int>(p));
+        if (g.objects[o].placements[p].level == chain_level_[o] &&
+            !(static_cast<int>(p) == d.initial_placement && startsOffGoalSupport(static_cast<int>(o))))
+          d.goal_placements.push_back(static_cast<int>(p));
     }
     for (std::size_t o = 0; o < g.task.objects.size(); ++o) {
       auto& gp = g.task.objects[o].goal_placements;
@@ -342,7 +483,9 @@ class ArmBuilder {
         req.top = {static_cast<int>(o), static_cast<int>(p)};
         for (std::size_t o2 = 0; o2 < g.objects.size(); ++o2) {
           if (o2 == o) continue;
-          if (on_target_[o] >= 0 && pl.level == chain_level_[o] && static_cast<int>(o2) != on_target_[o]) continue;
+          const bool initial_off = static_cast<int>(p) == g.task.objects[o].initial_placement && startsOffGoalSupport(static_cast<int>(o));
+          if (on_target_[o] >= 0 && pl.level == chain_level_[o] && static_cast<int>(o2) != on_target_[o] && !initial_off) continue;
+          if (!mayStandOn(p_.objects[o], p_.objects[o2])) continue;
           for (std::size_t p2 = 0; p2 < g.objects[o2].placements.size(); ++p2)
             if (g.objects[o2].placements[p2].spot == pl.spot && g.objects[o2].placements[p2].level == pl.level - 1)
               req.supports.push_back({static_cast<int>(o2), static_cast<int>(p2)});
@@ -433,12 +576,13 @@ class ArmBuilder {
   ProblemScene ps_;
   geometry::RobotId robot_id_ = -1;
   std::vector<Spot> spots_;
+  std::vector<std::vector<int>> region_stations_;  // mobile base: per region, indices into ArmGraph::stations
   std::vector<int> initial_spot_, initial_level_;
   std::vector<int> chain_level_, on_target_;
-  bool same_boxes_ = true;
+  bool same_heights_ = true;
   Vector3d half_ = Vector3d::Zero();
   int levels_ = 1;
-  std::map<std::tuple<long, long, long, long, long, long, long>, int> ik_cache_;
+  std::map<std::tuple<long, long, long, long, long, long, long, int>, int> ik_cache_;
 };
 
 }  // namespace
@@ -464,12 +608,11 @@ void addFloorEdges(geometry::CollisionScene& scene, const Problem& problem) {
 }
 
 bool isArmProblem(const Problem& problem) {
-  return problem.robots.size() == 1 && problem.robots[0].kind == RobotKind::Urdf &&
-         problem.robots[0].model->baseType() == geometry::BaseType::Fixed;
+  return problem.robots.size() == 1 && problem.robots[0].kind == RobotKind::Urdf && problem.robots[0].model;
 }
 
 ArmGraph buildArmGraph(const Problem& problem, const ArmGraphOptions& options, geometry::Clock::time_point deadline) {
-  if (!isArmProblem(problem)) throw UnsupportedProblem("buildArmGraph handles one fixed-base URDF arm");
+  if (!isArmProblem(problem)) throw UnsupportedProblem("buildArmGraph handles one URDF arm (on a fixed or a planar base)");
   if (problem.objects.empty()) throw UnsupportedProblem("an arm problem needs at least one object");
   return ArmBuilder(problem, options, deadline).build();
 }

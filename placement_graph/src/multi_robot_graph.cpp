@@ -48,8 +48,8 @@ geometry::Geometry robotPrism(const geometry::Footprint& f, double height_m) {
 class MultiBuilder {
  public:
   MultiBuilder(const Problem& problem, const PlacementGraphOptions& options, const MultiRobotOptions& multi,
-               geometry::Clock::time_point deadline)
-      : p_(problem), o_(options), m_(multi), rng_(options.seed), deadline_(deadline) {}
+               geometry::Clock::time_point deadline, const SymbolicLayer* symbolic)
+      : p_(problem), o_(options), m_(multi), rng_(options.seed), deadline_(deadline), symbolic_(symbolic) {}
 
   MultiRobotGraph build() {
     MultiRobotGraph g;
@@ -60,11 +60,18 @@ class MultiBuilder {
     for (const Object& ob : p_.objects)
       if (ob.clutter) throw UnsupportedProblem("clutter '" + ob.name + "': pushes are not planned with several robots yet");
     for (const Goal& goal : p_.goals)
-      if (goal.kind != GoalKind::ObjectIn && goal.kind != GoalKind::RobotAt)
-        throw UnsupportedProblem("with several robots weave solve plans object-in and robot-at goals only");
+      if (goal.kind != GoalKind::ObjectIn && goal.kind != GoalKind::RobotAt && !(goal.kind == GoalKind::Fact && symbolic_))
+        throw UnsupportedProblem("with several robots weave solve plans object-in, robot-at and (with a PDDL domain) fact goals only");
+    std::vector<bool> conditional(p_.obstacles.size(), false);
+    if (symbolic_) {
+      g.task.fluents = symbolic_->fluents;
+      g.conditional = symbolic_->obstacles;
+      for (const ConditionalObstacle& c : g.conditional) conditional[c.obstacle] = true;
+    }
 
     std::vector<std::pair<std::vector<geometry::Geometry>, Isometry3d>> world;
-    for (const Obstacle& ob : p_.obstacles) world.push_back({{{ob.shape, Isometry3d::Identity()}}, ob.X_WO});
+    for (std::size_t i = 0; i < p_.obstacles.size(); ++i)
+      if (!conditional[i]) world.push_back({{{p_.obstacles[i].shape, Isometry3d::Identity()}}, p_.obstacles[i].X_WO});
     for (const Container& c : p_.containers) world.push_back({c.walls(), c.X_WC});
     for (std::size_t r = 0; r < p_.robots.size(); ++r) {
       const Robot& robot = p_.robots[r];
@@ -77,6 +84,10 @@ class MultiBuilder {
       geometry::PlanarPlannerOptions po = o_.planner;
       po.seed = o_.planner.seed + static_cast<std::uint32_t>(r);
       rg.planner = std::make_unique<geometry::PlanarMotionPlanner>(world, p_.floor_min_m, p_.floor_max_m, f, rg.height_m, po);
+      for (const ConditionalObstacle& c : g.conditional) {
+        const Obstacle& ob = p_.obstacles[c.obstacle];
+        rg.conditional_body.push_back(rg.planner->addPlacementBody(ob.name, {{ob.shape, Isometry3d::Identity()}}, ob.X_WO));
+      }
       g.robots.push_back(std::move(rg));
       RobotDomain d;
       d.name = robot.name;
@@ -99,6 +110,7 @@ class MultiBuilder {
       }
       if (hasGoal(p_.objects[ob].name)) addHandovers(g, static_cast<int>(ob));
     }
+    if (symbolic_) addSymbolicActions(g);
     computeConflicts(g);
     computeMotionCosts(g);
     findInfeasibility(g);
@@ -407,6 +419,69 @@ class MultiBuilder {
       }
   }
 
+  // Each bound action: its robot's configurations inside all its regions (the graph's own, else
+  // up to kSampled sampled ones on a grid, free with every conditional obstacle present so that
+  // the robot never stands inside a closed door), and for each object-in precondition the
+  // object's placements inside the region. Actions with none are left out.
+  void addSymbolicActions(MultiRobotGraph& g) {
+    constexpr int kSampled = 4;
+    constexpr double kGrid_m = 0.1, kSpacing_m = 0.3;
+    for (std::size_t i = 0; i < symbolic_->actions.size(); ++i) {
+      const BoundSymbolicAction& b = symbolic_->actions[i];
+      SymbolicAction sa = b.action;
+      sa.configs.clear();
+      sa.placed_preconditions.clear();
+      bool ok = true;
+      for (const auto& [object, region] : b.object_in) {
+        std::vector<Placed> in;
+        const ObjectGraph& og = g.objects[object];
+        for (std::size_t pl = 0; pl < og.placements.size(); ++pl)
+          if (objectIn(p_, p_.objects[object], og.placements[pl].X_WO, p_.regions[region].name))
+            in.push_back({object, static_cast<int>(pl)});
+        ok = ok && !in.empty();
+        sa.placed_preconditions.push_back(in);
+      }
+      if (b.robot >= 0 && !b.robot_regions.empty()) {
+        auto inside = [&](const Vector2d& xy) {
+          for (int region : b.robot_regions)
+            if (!pointInPolygon(xy, p_.regions[region].polygon_W_m)) return false;
+          return true;
+        };
+        for (int c = 0; c < g.task.num_configs; ++c)
+          if (g.robotOf(c) == b.robot && inside(g.configs[c].q.head<2>())) sa.configs.push_back(c);
+        if (sa.configs.empty()) {
+          const RobotGraph& rg = g.robots[b.robot];
+          const std::vector<Vector2d>& poly = p_.regions[b.robot_regions.front()].polygon_W_m;
+          Vector2d lo = poly.front(), hi = poly.front(), centroid = Vector2d::Zero();
+          for (const Vector2d& v : poly) {
+            lo = lo.cwiseMin(v);
+            hi = hi.cwiseMax(v);
+            centroid += v / static_cast<double>(poly.size());
+          }
+          std::vector<std::pair<double, PlanarConfig>> candidates;
+          for (double x = lo.x(); x <= hi.x() + 1e-9; x += kGrid_m)
+            for (double y = lo.y(); y <= hi.y() + 1e-9; y += kGrid_m)
+              if (inside({x, y}))
+                for (int k = 0; k < 4; ++k) candidates.push_back({(Vector2d(x, y) - centroid).norm(), PlanarConfig(x, y, k * M_PI / 2)});
+          std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& c) { return a.first < c.first; });
+          std::vector<Vector2d> kept;
+          for (const auto& [d, q] : candidates) {
+            if (static_cast<int>(kept.size()) >= kSampled) break;
+            bool far = true;
+            for (const Vector2d& k : kept) far = far && (k - q.head<2>()).norm() >= kSpacing_m - 1e-9;
+            if (!far || !rg.planner->isValid(q, rg.conditional_body, std::nullopt)) continue;
+            kept.push_back(q.head<2>());
+            sa.configs.push_back(addConfig(g, b.robot, q, "symbolic " + sa.name));
+          }
+        }
+        ok = ok && !sa.configs.empty();
+      }
+      if (!ok) continue;
+      g.task.symbolic_actions.push_back(sa);
+      g.symbolic_source.push_back(static_cast<int>(i));
+    }
+  }
+
   // Do robots a and b at qa and qb come within kRobotGap_m of each other (FCL, their links)?
   bool robotsTouch(int a, const PlanarConfig& qa, int b, const PlanarConfig& qb) {
     constexpr double kRobotGap_m = 0.02;
@@ -506,6 +581,7 @@ class MultiBuilder {
   ProblemScene static_scene_;
   std::map<std::tuple<int, long, long, long>, int> config_index_;
   std::vector<double> g_radius_;
+  const SymbolicLayer* symbolic_ = nullptr;
 };
 
 }  // namespace
@@ -524,8 +600,9 @@ int MultiRobotGraph::configBody(int r, int config) {
 }
 
 MultiRobotGraph buildMultiRobotGraph(const Problem& problem, const PlacementGraphOptions& options,
-                                     const MultiRobotOptions& multi, geometry::Clock::time_point deadline) {
-  return MultiBuilder(problem, options, multi, deadline).build();
+                                     const MultiRobotOptions& multi, geometry::Clock::time_point deadline,
+                                     const SymbolicLayer* symbolic) {
+  return MultiBuilder(problem, options, multi, deadline, symbolic).build();
 }
 
 }  // namespace weave::placement_graph

@@ -8,6 +8,7 @@
 #include "exit_codes.h"
 #include "weave/problem/problem.h"
 #include "weave/problem/problem_scene.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave::cli {
 namespace {
@@ -75,6 +76,9 @@ std::string grasps(const Object& o) {
   for (const std::string& f : o.grasps.families) s += (s.empty() ? "" : ", ") + f;
   if (!o.grasps.explicit_X_OG.empty())
     s += (s.empty() ? "" : ", ") + std::to_string(o.grasps.explicit_X_OG.size()) + " explicit";
+  if (!o.grasps.templates.empty())
+    s += (s.empty() ? "" : ", ") + std::to_string(o.grasps.templates.size()) + " template" +
+         (o.grasps.templates.size() == 1 ? "" : "s") + " x " + std::to_string(o.grasps.template_count);
   return s;
 }
 
@@ -84,6 +88,7 @@ int runCheck(const CheckOptions& options, std::ostream& out, std::ostream& err) 
   Problem p;
   try {
     p = loadProblem(options.problem_file);
+    bindSymbolic(p);  // the PDDL domain's binding (docs/symbolic-actions.md): its errors too
   } catch (const ProblemError& e) {
     err << e.what() << "\n";
     return kBadInput;
@@ -124,7 +129,8 @@ int runCheck(const CheckOptions& options, std::ostream& out, std::ostream& err) 
                               {"hands", static_cast<int>(o.hands)},
                               {"clutter", o.clutter},
                               {"grasp_families", o.grasps.families},
-                              {"explicit_grasps", o.grasps.explicit_X_OG.size()}});
+                              {"explicit_grasps", o.grasps.explicit_X_OG.size()},
+                              {"grasp_templates", o.grasps.templates.size()}});
     j["regions"] = json::array();
     for (const Region& r : p.regions) {
       json poly = json::array();

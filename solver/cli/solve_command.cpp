@@ -11,6 +11,7 @@
 #include "exit_codes.h"
 #include "weave/solver/plan.h"
 #include "weave/solver/solver.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave::cli {
 namespace {
@@ -81,6 +82,9 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
   } catch (const placement_graph::UnsupportedProblem& e) {
     err << problem.file << ": " << e.what() << "\n";
     return kBadInput;
+  } catch (const ProblemError& e) {  // the PDDL binding (symbolic_binding.h)
+    err << e.what() << "\n";
+    return kBadInput;
   }
   try {
     if (!options.svg_out.empty())
@@ -102,6 +106,11 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
       out << "plan found: " << result.plan.actions.size() << " actions in " << result.plan.stats.horizon
           << " steps, cost " << std::fixed << std::setprecision(2) << result.plan.cost << " m (validated)\n";
       out << planToText(result.plan);
+      if (const Schedule& s = result.plan.schedule; !s.empty())
+        out << "schedule: makespan " << s.makespan_s << " s, sequential " << s.sequential_s << " s (ratio "
+            << (s.sequential_s > 0 ? s.makespan_s / s.sequential_s : 1.0) << ", validated)\n";
+      else
+        out << "schedule: none (sequential execution)\n";
     } else {
       out << "no plan: " << toString(result.status) << ": " << result.reason << "\n";
     }
@@ -121,6 +130,7 @@ int runValidate(const ValidateCommandOptions& options, std::ostream& out, std::o
   Plan plan;
   try {
     problem = loadProblem(options.problem_file);
+    bindSymbolic(problem);  // a bad PDDL binding is bad input (exit 2), not an invalid plan
     plan = readPlan(options.plan_file);
   } catch (const ProblemError& e) {
     err << e.what() << "\n";

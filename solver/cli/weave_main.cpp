@@ -6,6 +6,7 @@
 
 #include "check_command.h"
 #include "exit_codes.h"
+#include "import_command.h"
 #include "pddl_command.h"
 #include "solve_command.h"
 
@@ -21,10 +22,33 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
   app.add_flag("-v,--verbose", verbose, "Print more detail (solve: progress on stderr)");
 
+  // XML scenes of the benchmark format (docs/import.md), for import, check, solve and validate.
+  ImportCommandOptions scene;
+  auto sceneOptions = [&scene](CLI::App* cmd) {
+    cmd->add_option("--problem", scene.problem_pddl, "With an XML scene: its PDDL problem");
+    cmd->add_option("--robot", scene.robot, "With an XML scene: the robot in place of the scene's (panda)");
+    cmd->add_option("--domain", scene.domain, "With an XML scene: the PDDL domain (default: <domain name>.pddl next to the problem)");
+    cmd->add_option("--grasps-per-template", scene.grasps_per_template, "With an XML scene: grasps about each template's free axis")
+        ->check(CLI::Range(1, 360))
+        ->capture_default_str();
+    cmd->add_flag("--strict", scene.strict, "With an XML scene: warnings (ignored input) are errors");
+  };
+  CLI::App* import_cmd = app.add_subcommand("import", "Convert a benchmark XML scene and its PDDL problem to a problem file");
+  import_cmd->add_option("scene", scene.scene, "XML scene (Lagriffoul et al.'s benchmark format)")->required();
+  import_cmd->add_option("pddl_problem", scene.problem_pddl, "Its PDDL problem")->required();
+  import_cmd->add_option("-o,--output,--out", scene.out, "The problem file to write (YAML)")->required();
+  import_cmd->add_option("--robot", scene.robot, "The robot in place of the scene's (panda)");
+  import_cmd->add_option("--domain", scene.domain, "The PDDL domain (default: <domain name>.pddl next to the problem)");
+  import_cmd->add_option("--grasps-per-template", scene.grasps_per_template, "Grasps about each template's free axis")
+      ->check(CLI::Range(1, 360))
+      ->capture_default_str();
+  import_cmd->add_flag("--strict", scene.strict, "Warnings (ignored input) are errors");
+
   CheckOptions check;
   CLI::App* check_cmd = app.add_subcommand("check", "Load and validate a problem file, print a summary");
   check_cmd->add_option("problem", check.problem_file, "Problem file (YAML or JSON)")->required();
   check_cmd->add_flag("--json", check.json, "Print the summary as JSON");
+  sceneOptions(check_cmd);
 
   SolveCommandOptions solve;
   CLI::App* solve_cmd = app.add_subcommand("solve", "Find a plan, validate it, print it and write plan.json");
@@ -49,12 +73,14 @@ int main(int argc, char** argv) {
       ->needs(pddl_opt);
   solve_cmd->add_flag("--parallel", pddl.parallel, "With --pddl: forall-step encoding (fewest parallel steps)")
       ->needs(pddl_opt);
+  sceneOptions(solve_cmd);
 
   ValidateCommandOptions validate;
   CLI::App* validate_cmd = app.add_subcommand("validate", "Replay a plan on a problem and check every action");
   validate_cmd->add_option("problem", validate.problem_file, "Problem file")->required();
   validate_cmd->add_option("plan", validate.plan_file, "plan.json")->required();
   validate_cmd->add_option("--pddl", pddl.domain_file, "Validate an IPC plan of a PDDL problem: this is the domain");
+  sceneOptions(validate_cmd);
 
   try {
     app.parse(argc, argv);
@@ -64,18 +90,24 @@ int main(int argc, char** argv) {
   }
   const int verbosity = quiet ? 0 : (verbose ? 2 : 1);
   try {
+    scene.verbosity = verbosity;
+    ImportedScene imported;  // an XML scene given to check, solve or validate, as a temporary problem file
+    if (*import_cmd) return runImport(scene, std::cout, std::cerr);
     if (*check_cmd) {
       check.verbosity = verbosity;
+      if (const int rc = imported.prepare(check.problem_file, scene, std::cerr); rc != kOk) return rc;
       return runCheck(check, std::cout, std::cerr);
     }
     if (*solve_cmd) {
       solve.verbosity = verbosity;
       if (!pddl.domain_file.empty()) return runPddlSolve(solve, pddl, std::cout, std::cerr);
+      if (const int rc = imported.prepare(solve.problem_file, scene, std::cerr); rc != kOk) return rc;
       return runSolve(solve, std::cout, std::cerr);
     }
     if (*validate_cmd) {
       validate.verbosity = verbosity;
       if (!pddl.domain_file.empty()) return runPddlValidate(validate, pddl, std::cout, std::cerr);
+      if (const int rc = imported.prepare(validate.problem_file, scene, std::cerr); rc != kOk) return rc;
       return runValidate(validate, std::cout, std::cerr);
     }
   } catch (const std::exception& e) {

@@ -2,7 +2,10 @@
 
 #include "solve_run.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -14,9 +17,27 @@ using encoder::DiscreteStep;
 using encoder::Placed;
 using placement_graph::ArmGraph;
 
-// Length of the straight tool moves out of and into access configurations.
+// Length of the straight tool moves out of and into access configurations; the short one when
+// the long one is blocked (a shelf hovering a few cm above the hand, problem2.yaml).
 constexpr double kLift_m = 0.05;
+constexpr double kShortLift_m = 0.025;
 
+
+// The shortest straight move at configuration c that clears every static body over an object
+// accessed from c (a disc leaving its rod, ArmPlacement::lift_m); 0 for most.
+double clearanceAt(const ArmGraph& g, int c) {
+  double lift = 0;
+  for (const encoder::Access& a : g.task.accesses)
+    if (a.config == c) lift = std::max(lift, g.objects[a.object].placements[a.placement].lift_m);
+  return lift;
+}
+
+// Mobile base: before a base motion the base backs straight out this far from its station (the
+// arm and what it holds leave the table's edge) and drives forward into the next one.
+constexpr double kBackOff_m = 0.4;
+constexpr double kBaseStep = 0.02;  // m and rad between checked states (the validator's step)
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 double jointLength(const std::vector<Eigen::VectorXd>& path) {
   double length = 0;
@@ -60,19 +81,25 @@ MotionAnswer ArmOracle::motion(const MotionQuery& q, Clock::time_point deadline)
   // straight up (lifting the object off its support, or lowering it onto it); empty-handed,
   // backing out along the gripper's approach axis (z_G). The start configuration has none.
   const geometry::RobotModel& model = *g_.problem->robots[g_.robot].model;
-  auto leave = [&](int c, const Eigen::VectorXd& qc) -> Vector3d {
+  auto leave = [&](int c, const Eigen::VectorXd& qc, double lift) -> Vector3d {
     if (c == g_.task.start_config) return Vector3d::Zero();
-    if (carried >= 0) return Vector3d::UnitZ() * kLift_m;
-    return -geometry::toolPose(model, g_.tool, qc).linear().col(2) * kLift_m;
+    if (carried >= 0) return Vector3d::UnitZ() * lift;
+    return -geometry::toolPose(model, g_.tool, qc).linear().col(2) * lift;
   };
   geometry::JointResult r;
   std::vector<Eigen::VectorXd> head{q_from}, tail{q_to};
   std::optional<geometry::CartesianResult> failed_line;
   for (int end = 0; end < 2 && !failed_line; ++end) {
     const int c = end == 0 ? q.from : q.to;
-    const Vector3d d = leave(c, g_.configs[c].q);
+    const double clearance = clearanceAt(g_, c);
+    const Vector3d d = leave(c, g_.configs[c].q, std::max(kLift_m, clearance));
     if (d.isZero()) continue;
     geometry::CartesianResult line = planner_->planStraightLine(g_.tool, g_.configs[c].q, d, {}, deadline);
+    if (line.status != geometry::CartesianStatus::Found && line.status != geometry::CartesianStatus::Timeout && clearance < kLift_m) {
+      geometry::CartesianResult shorter =
+          planner_->planStraightLine(g_.tool, g_.configs[c].q, leave(c, g_.configs[c].q, std::max(kShortLift_m, clearance)), {}, deadline);
+      if (shorter.status == geometry::CartesianStatus::Found) line = std::move(shorter);
+    }
     if (line.status == geometry::CartesianStatus::Found) {
       (end == 0 ? head : tail) = line.path;
     } else {
@@ -84,7 +111,14 @@ MotionAnswer ArmOracle::motion(const MotionQuery& q, Clock::time_point deadline)
                                                                          : geometry::JointStatus::Blocked;
     r.blockers = failed_line->blockers;
   } else {
-    r = planner_->plan(head.back(), tail.back(), deadline);
+    const bool moves_base = g_.mobile && (head.back().head<3>() - tail.back().head<3>()).cwiseAbs().maxCoeff() > 1e-9;
+    if (moves_base) {
+      const Clock::time_point t0 = Clock::now();
+      r = mobileMotion(head.back(), tail.back(), carried, deadline);
+      r.planning_time_s = secondsSince(t0);
+    } else {
+      r = planner_->plan(head.back(), tail.back(), deadline);
+    }
     if (r.status == geometry::JointStatus::InvalidStart || r.status == geometry::JointStatus::InvalidGoal)
       r.status = geometry::JointStatus::Blocked;  // the end of a straight move, not an access configuration
   }
@@ -117,6 +151,141 @@ MotionAnswer ArmOracle::motion(const MotionQuery& q, Clock::time_point deadline)
     case geometry::JointStatus::Timeout: a.status = MotionAnswer::Status::Timeout; break;
   }
   return a;
+}
+
+// Movable bodies the robot (and what it carries) touches at q; `static_hit` when a static one.
+std::vector<geometry::BodyId> ArmOracle::touchedAt(const Eigen::VectorXd& q, geometry::BodyId carried, bool& static_hit) {
+  geometry::CollisionScene& s = ps_.scene;
+  s.setRobotConfiguration(robot_, q);
+  std::vector<geometry::BodyId> bodies = s.robotBodies(robot_);
+  if (carried >= 0) bodies.push_back(carried);
+  std::set<geometry::BodyId> movable;
+  for (geometry::BodyId b : bodies)
+    for (const geometry::CollisionPair& c : s.findCollisions(b)) {
+      const geometry::BodyId other = c.a == b ? c.b : c.a;
+      if (std::find(bodies.begin(), bodies.end(), other) != bodies.end()) continue;  // allowed in the scene's rules otherwise
+      if (s.bodyKind(other) == geometry::BodyKind::Static) static_hit = true;
+      else movable.insert(other);
+    }
+  return {movable.begin(), movable.end()};
+}
+
+// A base route through `via` (base poses, arm fixed): each segment checked at kBaseStep, as the
+// validator replays it. Found, or Blocked with the movable bodies it touches (none: static).
+geometry::JointResult ArmOracle::checkRoute(const std::vector<Eigen::VectorXd>& via, geometry::BodyId carried,
+                                            Clock::time_point deadline) {
+  geometry::JointResult r;
+  r.status = geometry::JointStatus::Found;
+  r.path = via;
+  bool static_hit = false;
+  std::set<geometry::BodyId> movable;
+  for (std::size_t i = 0; i + 1 < via.size(); ++i) {
+    const int n = geometry::jointSegmentsFor(via[i], via[i + 1], kBaseStep);
+    for (int k = 0; k <= n; ++k) {
+      if (Clock::now() >= deadline) {
+        r.status = geometry::JointStatus::Timeout;
+        return r;
+      }
+      for (geometry::BodyId b : touchedAt(via[i] + (via[i + 1] - via[i]) * (static_cast<double>(k) / n), carried, static_hit))
+        movable.insert(b);
+      if (static_hit) break;
+    }
+    if (static_hit) break;
+  }
+  if (static_hit || !movable.empty()) {
+    r.status = geometry::JointStatus::Blocked;
+    if (!static_hit) r.blockers.assign(movable.begin(), movable.end());
+  }
+  return r;
+}
+
+// A motion between configurations at different base stations: the base backs straight out of
+// the station (the arm as it is: the hand leaves the table horizontally), the arm tucks (its
+// start configuration; carrying, it stays as it is, the object lifted), the base turns and
+// drives (straight legs, directly or through one corner), reaches the goal station's back-out
+// point at its heading, the arm moves to the goal's arm configuration (OMPL) and the base drives
+// forward into the station. Every piece is checked against the world.
+geometry::JointResult ArmOracle::mobileMotion(const Eigen::VectorXd& a, const Eigen::VectorXd& b, geometry::BodyId carried,
+                                              Clock::time_point deadline) {
+  const Eigen::VectorXd& q_start = g_.problem->robots[g_.robot].q_start;
+  const int n_arm = static_cast<int>(a.size()) - 3;
+  const Eigen::VectorXd arm_a = a.tail(n_arm), arm_b = b.tail(n_arm);
+  const Eigen::VectorXd arm_mid = carried >= 0 ? arm_a : Eigen::VectorXd(q_start.tail(n_arm));
+  auto at = [&](const Eigen::VectorXd& arm, const Vector2d& xy, double th) {
+    Eigen::VectorXd q(arm.size() + 3);
+    q << xy.x(), xy.y(), th, arm;
+    return q;
+  };
+  const Vector3d A = a.head<3>(), B = b.head<3>();
+  // The start configuration is no station: no back-out there.
+  const double back_a = (a - g_.configs[g_.task.start_config].q).cwiseAbs().maxCoeff() < 1e-12 ? 0.0 : kBackOff_m;
+  const Vector2d out_a = A.head<2>() - back_a * Vector2d(std::cos(A.z()), std::sin(A.z()));
+  const Vector2d out_b = B.head<2>() - kBackOff_m * Vector2d(std::cos(B.z()), std::sin(B.z()));
+  geometry::JointResult total;
+  total.status = geometry::JointStatus::Found;
+  std::vector<Eigen::VectorXd> path{a};
+  auto append = [&](const std::vector<Eigen::VectorXd>& piece) { path.insert(path.end(), piece.begin() + 1, piece.end()); };
+  // Straight base moves and arm motions in turn; false (and `total` says why) when one fails.
+  auto drive = [&](const std::vector<Eigen::VectorXd>& via) {
+    geometry::JointResult r = checkRoute(via, carried, deadline);
+    if (r.status != geometry::JointStatus::Found) {
+      total = std::move(r);
+      return false;
+    }
+    append(via);
+    return true;
+  };
+  auto arm = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    if ((from - to).cwiseAbs().maxCoeff() < 1e-12) return true;
+    geometry::JointResult r = planner_->plan(from, to, deadline);
+    total.planner_calls += r.planner_calls;
+    if (r.status != geometry::JointStatus::Found) {
+      total = std::move(r);
+      return false;
+    }
+    append(r.path);
+    return true;
+  };
+  if (!drive({a, at(arm_a, out_a, A.z())})) return total;
+  if (!arm(path.back(), at(arm_mid, out_a, A.z()))) return total;
+  // Routes: out_a -> out_b directly, or through one corner of the rectangle they span.
+  const std::vector<std::vector<Vector2d>> routes = {
+      {out_a, out_b}, {out_a, Vector2d(out_a.x(), out_b.y()), out_b}, {out_a, Vector2d(out_b.x(), out_a.y()), out_b}};
+  geometry::JointResult best;
+  best.status = geometry::JointStatus::Blocked;
+  bool have_blocked = false;
+  std::vector<Eigen::VectorXd> best_via;
+  for (const std::vector<Vector2d>& route : routes) {
+    std::vector<Eigen::VectorXd> via{path.back()};
+    double th = A.z();
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+      const Vector2d d = route[i + 1] - route[i];
+      if (d.norm() < 1e-9) continue;
+      th += wrap(std::atan2(d.y(), d.x()) - th);  // turn the short way
+      via.push_back(at(arm_mid, route[i], th));
+      via.push_back(at(arm_mid, route[i + 1], th));
+    }
+    via.push_back(at(arm_mid, out_b, B.z()));  // the exact station heading, as IK gave it
+    geometry::JointResult r = checkRoute(via, carried, deadline);
+    if (r.status == geometry::JointStatus::Timeout) return r;
+    if (r.status == geometry::JointStatus::Found) {
+      best = std::move(r);
+      best_via = std::move(via);
+      break;
+    }
+    // Blocked by movable bodies only: removing them frees this route (a sound explanation).
+    if (!r.blockers.empty() && (!have_blocked || r.blockers.size() < best.blockers.size())) {
+      best = std::move(r);
+      have_blocked = true;
+    }
+  }
+  if (best.status != geometry::JointStatus::Found) return best;
+  append(best_via);
+  if (!arm(path.back(), at(arm_b, out_b, B.z()))) return total;
+  if (!drive({path.back(), b})) return total;
+  ps_.scene.setRobotConfiguration(robot_, a);
+  total.path = std::move(path);
+  return total;
 }
 
 const std::vector<Eigen::VectorXd>* ArmOracle::path(const MotionQuery& q) const {
@@ -238,18 +407,9 @@ SolveResult solveArm(const Problem& problem, const SolverOptions& options) {
     case LoopStatus::Found: break;
   }
   plan.actions = armActions(graph, loop.plan, oracle);
-  // Arm motions are not smoothed or timed (docs/arms.md): each is recorded as skipped.
-  for (std::size_t i = 0; i < plan.actions.size(); ++i) {
-    const PlanAction& a = plan.actions[i];
-    if (a.type != ActionType::Transit && a.type != ActionType::Transfer) continue;
-    MotionSmoothing m;
-    m.action = static_cast<int>(i);
-    m.status = "skipped";
-    m.message = "arm motions are not smoothed or timed yet";
-    stats.motions.push_back(m);
-  }
+  // Smoothed (unless options.smooth is off) and timed, then validated (docs/arms.md).
+  const ValidationResult v = smoothAndTimePlan(problem, plan, options, deadline);
   for (const PlanAction& a : plan.actions) plan.cost += a.cost;
-  const ValidationResult v = validatePlan(problem, plan);
   stats.total_time_s = secondsSince(t0);
   if (!v.ok) throw std::logic_error("the solver's arm plan failed validation: " + v.message);
   return finish(SolveStatus::PlanFound, "");

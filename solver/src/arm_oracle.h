@@ -43,6 +43,10 @@ class ArmOracle : public MotionOracle {
 
  private:
   using Key = std::tuple<int, int, int, int, std::vector<encoder::Placed>>;
+  std::vector<geometry::BodyId> touchedAt(const Eigen::VectorXd& q, geometry::BodyId carried, bool& static_hit);
+  geometry::JointResult checkRoute(const std::vector<Eigen::VectorXd>& via, geometry::BodyId carried, Clock::time_point deadline);
+  geometry::JointResult mobileMotion(const Eigen::VectorXd& a, const Eigen::VectorXd& b, geometry::BodyId carried,
+                                     Clock::time_point deadline);
   const placement_graph::ArmGraph& g_;
   ProblemScene ps_;
   geometry::RobotId robot_ = -1;

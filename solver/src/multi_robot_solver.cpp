@@ -13,6 +13,7 @@
 #include "weave/encoder/encoder.h"
 #include "weave/placement_graph/multi_robot_graph.h"
 #include "weave/solver/refinement_loop.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave {
 namespace {
@@ -25,13 +26,15 @@ using placement_graph::MultiRobotGraph;
 
 
 // One motion of one robot: the other robots stand at `others` (configurations), `held` is an
-// object another robot holds out at a handover (index into task.handovers, or -1).
+// object another robot holds out at a handover (index into task.handovers, or -1), `conditional`
+// the obstacles bound to fluents that are present (indices into MultiRobotGraph::conditional).
 struct Query {
   int from = -1, to = -1, carried = -1, grasp = -1;
   std::vector<Placed> present;
   std::vector<int> others;
   int held_handover = -1;
-  auto key() const { return std::make_tuple(from, to, carried, grasp, present, others, held_handover); }
+  std::vector<int> conditional;
+  auto key() const { return std::make_tuple(from, to, carried, grasp, present, others, held_handover, conditional); }
 };
 
 struct Answer {
@@ -71,6 +74,12 @@ class MultiOracle {
       pq.present.push_back(body);
       config_of[body] = c;
     }
+    std::map<int, int> conditional_of;
+    for (int k : q.conditional) {
+      const int body = rg.conditional_body[k];
+      pq.present.push_back(body);
+      conditional_of[body] = k;
+    }
     int held_body = -1;
     if (q.held_handover >= 0) {
       held_body = heldBody(r, q.held_handover);
@@ -98,6 +107,11 @@ class MultiOracle {
     for (int b : res.blockers) {
       if (placed_of.count(b)) a.block.blockers.push_back(placed_of.at(b));
       if (config_of.count(b)) a.block.blocking_configs.push_back(config_of.at(b));
+      // An obstacle bound to a fluent blocks while the fluent keeps the value that makes it present.
+      if (conditional_of.count(b)) {
+        const placement_graph::FluentValue& absent = g_.conditional[conditional_of.at(b)].absent_when;
+        a.block.blocking_fluents.push_back({absent.fluent, !absent.value});
+      }
       // The held object is where the giver holds it: its configuration stands for it (an
       // over-approximation: the same block is learned for the giver standing there empty-handed).
       if (b == held_body) a.block.blocking_configs.push_back(g_.task.handovers[q.held_handover].giver_config);
@@ -105,8 +119,11 @@ class MultiOracle {
     std::sort(a.block.blocking_configs.begin(), a.block.blocking_configs.end());
     a.block.blocking_configs.erase(std::unique(a.block.blocking_configs.begin(), a.block.blocking_configs.end()),
                                    a.block.blocking_configs.end());
+    auto& fl = a.block.blocking_fluents;
+    std::sort(fl.begin(), fl.end(), [](const auto& x, const auto& y) { return std::tie(x.fluent, x.value) < std::tie(y.fluent, y.value); });
+    fl.erase(std::unique(fl.begin(), fl.end()), fl.end());
     const bool endpoint = res.status == PlanarStatus::InvalidStart || res.status == PlanarStatus::InvalidGoal;
-    if (endpoint && q.carried < 0 && a.block.blocking_configs.empty() && a.block.blockers.size() == 1) {
+    if (endpoint && q.carried < 0 && a.block.blocking_configs.empty() && fl.empty() && a.block.blockers.size() == 1) {
       a.conflict = true;
       a.config_conflict = {res.status == PlanarStatus::InvalidStart ? q.from : q.to, a.block.blockers.front()};
     }
@@ -189,6 +206,8 @@ class MultiRefiner {
     std::vector<int> loc, conf;
     for (const auto& o : t.objects) loc.push_back(o.initial_placement);
     for (const auto& r : t.robots) conf.push_back(r.start_config);
+    fluents_.clear();
+    for (const auto& f : t.fluents) fluents_.push_back(f.initial);
     for (const DiscreteStep& step : plan.steps) {
       if (step.kind == DiscreteStep::Kind::Move) {
         const encoder::Access& a = t.accesses[step.pick_access];
@@ -212,8 +231,18 @@ class MultiRefiner {
         const int r = g_.robotOf(step.config);
         motion(conf[r], step.config, loc, conf, -1, -1, -1, deadline, out);
         conf[r] = step.config;
+      } else if (step.kind == DiscreteStep::Kind::Symbolic) {
+        // Its robot transits to where the action happens, in the scene before its effects.
+        if (step.config >= 0) {
+          const int r = g_.robotOf(step.config);
+          motion(conf[r], step.config, loc, conf, -1, -1, -1, deadline, out);
+          conf[r] = step.config;
+        }
+        const encoder::SymbolicAction& sa = t.symbolic_actions[step.symbolic];
+        for (int f : sa.del) fluents_[f] = false;
+        for (int f : sa.add) fluents_[f] = true;
       } else {
-        throw std::logic_error("a multi-robot plan has a push or symbolic step, which the graph never offers");
+        throw std::logic_error("a multi-robot plan has a push step, which the graph never offers");
       }
       if (out.timed_out) return out;
     }
@@ -241,6 +270,8 @@ class MultiRefiner {
     for (std::size_t k = 0; k < conf.size(); ++k)
       if (static_cast<int>(k) != r) q.others.push_back(conf[k]);
     std::sort(q.others.begin(), q.others.end());
+    for (std::size_t k = 0; k < g_.conditional.size(); ++k)
+      if (g_.conditional[k].presentIn(fluents_)) q.conditional.push_back(static_cast<int>(k));
     auto it = cache_.find(q.key());
     Answer a;
     if (it != cache_.end()) {
@@ -268,6 +299,7 @@ class MultiRefiner {
   MultiOracle& oracle_;
   PlanStatistics& stats_;
   std::map<decltype(Query{}.key()), Answer> cache_;
+  std::vector<bool> fluents_;  // during refine: the fluents in the state before the current step
 };
 
 PlanAction motionAction(ActionType type, int step, const std::string& robot, const std::vector<Eigen::Vector3d>& path,
@@ -299,6 +331,22 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
       const int r = g.robotOf(step.config);
       actions.push_back(motionAction(ActionType::Transit, step_no, name(step.config), paths[path++], g.configs[conf[r]].q));
       conf[r] = step.config;
+      continue;
+    }
+    if (step.kind == DiscreteStep::Kind::Symbolic) {
+      PlanAction s;
+      s.type = ActionType::Symbolic;
+      s.step = step_no;
+      s.symbolic = t.symbolic_actions[step.symbolic].name;
+      s.cost = t.symbolic_actions[step.symbolic].cost;
+      if (step.config >= 0) {
+        const int r = g.robotOf(step.config);
+        actions.push_back(motionAction(ActionType::Transit, step_no, name(step.config), paths[path++], g.configs[conf[r]].q));
+        conf[r] = step.config;
+        s.robot = name(step.config);
+        s.base = g.configs[step.config].q;
+      }
+      actions.push_back(s);
       continue;
     }
     const encoder::Access& a = t.accesses[step.pick_access];
@@ -393,7 +441,10 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
   placement_graph::PlacementGraphOptions graph_options = options.graph;
   graph_options.seed = options.seed;
   graph_options.planner.seed = options.seed;
-  MultiRobotGraph graph = placement_graph::buildMultiRobotGraph(problem, graph_options, {}, deadline);
+  const SymbolicBinding binding = bindSymbolic(problem);  // throws ProblemError
+  if (!binding.infeasible_reason.empty()) return finish(SolveStatus::Infeasible, binding.infeasible_reason);
+  MultiRobotGraph graph = placement_graph::buildMultiRobotGraph(problem, graph_options, {}, deadline,
+                                                                problem.pddl_domain.empty() ? nullptr : &binding.layer);
   stats.graph_time_s = secondsSince(t0);
   stats.configs = graph.task.num_configs;
   stats.accesses = static_cast<int>(graph.task.accesses.size());
@@ -402,7 +453,8 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
     std::ostringstream s;
     s << "multi-robot placement graph: " << graph.robots.size() << " robots, " << stats.placements << " placements, "
       << stats.configs << " base configurations, " << stats.accesses << " accesses, " << graph.task.handovers.size()
-      << " handovers, " << graph.task.robot_conflicts.size() << " robot conflicts (" << stats.graph_time_s << " s)";
+      << " handovers, " << graph.task.robot_conflicts.size() << " robot conflicts, " << graph.task.fluents.size()
+      << " fluents, " << graph.task.symbolic_actions.size() << " symbolic actions (" << stats.graph_time_s << " s)";
     log(s.str());
   }
   for (std::size_t h = 0; h < graph.handovers.size(); ++h) {
@@ -450,9 +502,13 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
         std::string line = "  learned: motion " + std::to_string(b.from) + " -> " + std::to_string(b.to) + " of " +
                            problem.robots[graph.robotOf(b.from)].name;
         if (b.carried_object >= 0) line += " carrying " + graph.task.objects[b.carried_object].name;
-        line += b.blockers.empty() && b.blocking_configs.empty() ? " impossible" : " blocked by";
+        line += b.blockers.empty() && b.blocking_configs.empty() && b.blocking_fluents.empty() ? " impossible"
+                : b.blockers.empty() && b.blocking_configs.empty()                             ? " blocked"
+                                                                                               : " blocked by";
         for (const Placed& p : b.blockers) line += " " + graph.task.objects[p.object].name + "@p" + std::to_string(p.placement);
         for (int c : b.blocking_configs) line += " " + problem.robots[graph.robotOf(c)].name + "@c" + std::to_string(c);
+        for (const auto& f : b.blocking_fluents)
+          line += std::string(" while ") + (f.value ? "" : "not ") + graph.task.fluents[f.fluent].name;
         log(line);
       }
       for (const auto& c : ref.conflicts)

@@ -34,6 +34,7 @@ Fields fieldsOf(ActionType type) {
     case ActionType::Place: return {true, true, true, true, true, true, false, false};
     case ActionType::Push: return {true, false, true, false, true, true, true, false};
     case ActionType::Handover: return {true, true, false, true, true, true, false, false};  // and "giver"
+    case ActionType::Symbolic: return {false, false, false, false, true, false, false, false};  // and "action"
   }
   return {};
 }
@@ -67,6 +68,7 @@ ojson actionToJson(const PlanAction& a, std::size_t index) {
   j["step"] = a.step;
   j["robot"] = a.robot;
   if (a.type == ActionType::Handover) j["giver"] = a.giver;
+  if (a.type == ActionType::Symbolic) j["action"] = a.symbolic;
   if (f.object) j["object"] = a.object;
   if (f.grasp) j["grasp"] = a.grasp;
   if (f.placement) j["placement"] = a.placement;
@@ -141,6 +143,18 @@ ojson statisticsToJson(const PlanStatistics& s) {
               {"accesses", s.accesses},
               {"learned_per_candidate", s.learned_per_candidate},
               {"smoothing", smoothingToJson(s)}};
+}
+
+ojson scheduleToJson(const Schedule& s) {
+  ojson start = ojson::array(), duration = ojson::array();
+  for (std::size_t i = 0; i < s.start_s.size(); ++i) {
+    start.push_back(finite(s.start_s[i], "schedule start_s[" + std::to_string(i) + "]"));
+    duration.push_back(finite(s.duration_s.at(i), "schedule duration_s[" + std::to_string(i) + "]"));
+  }
+  return ojson{{"makespan_s", finite(s.makespan_s, "schedule makespan_s")},
+               {"sequential_s", finite(s.sequential_s, "schedule sequential_s")},
+               {"start_s", std::move(start)},
+               {"duration_s", std::move(duration)}};
 }
 
 bool isFlat(const ojson& j) {
@@ -305,9 +319,9 @@ class Reader {
 
 ActionType parseType(const Reader& r, const std::string& s, const std::string& where) {
   for (ActionType t : {ActionType::Transit, ActionType::Pick, ActionType::Transfer, ActionType::Place, ActionType::Push,
-                       ActionType::Handover})
+                       ActionType::Handover, ActionType::Symbolic})
     if (s == toString(t)) return t;
-  r.fail(where, "unknown action type '" + s + "' (expected transit, pick, transfer, place, push or handover)");
+  r.fail(where, "unknown action type '" + s + "' (expected transit, pick, transfer, place, push, handover or symbolic)");
 }
 
 PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
@@ -328,6 +342,10 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
     known.insert("giver");
     a.giver = r.string(j, "giver", where);
   }
+  if (a.type == ActionType::Symbolic) {
+    known.insert("action");
+    a.symbolic = r.string(j, "action", where);
+  }
   a.cost = r.number(j, "cost", where);
   if (optional(f.object, "object")) a.object = r.string(j, "object", where);
   // Grasp and placement labels are informational: optional on input.
@@ -347,10 +365,14 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
       const json& t = j.at("trajectory");
       if (!t.is_array() || t.empty())
         r.fail(where, "field 'trajectory' must be a non-empty array of [t, x, y, theta], got " + Reader::describe(t));
+      // [t, x, y, theta] for a planar base; [t, q...] (every joint) with a joint_path.
+      const bool joints = j.contains("joint_path");
+      const std::size_t width = joints && t[0].is_array() && t[0].size() >= 2 ? t[0].size() : 4;
+      const std::string form = joints ? " [t, joint values...]" : " [t, x, y, theta]";
       for (std::size_t k = 0; k < t.size(); ++k) {
-        const std::vector<double> v = r.numbers(t[k], 4, "trajectory[" + std::to_string(k) + "] [t, x, y, theta]", where);
+        const std::vector<double> v = r.numbers(t[k], width, "trajectory[" + std::to_string(k) + "]" + form, where);
         a.trajectory.t_s.push_back(v[0]);
-        a.trajectory.q.push_back(Eigen::Vector3d(v[1], v[2], v[3]));
+        a.trajectory.q.push_back(Eigen::Map<const Eigen::VectorXd>(v.data() + 1, static_cast<Eigen::Index>(width - 1)));
       }
     }
   }
@@ -444,6 +466,18 @@ PlanStatistics readStatistics(const Reader& r, const json& j) {
   return s;
 }
 
+Schedule readSchedule(const Reader& r, const json& j, std::size_t actions) {
+  const std::string where = "schedule";
+  if (!j.is_object()) r.fail(where, "must be an object, got " + Reader::describe(j));
+  r.checkKeys(j, where, {"makespan_s", "sequential_s", "start_s", "duration_s"});
+  Schedule s;
+  s.makespan_s = r.number(j, "makespan_s", where);
+  s.sequential_s = r.number(j, "sequential_s", where);
+  s.start_s = r.numbers(r.field(j, "start_s", where), actions, "start_s (one per action)", where);
+  s.duration_s = r.numbers(r.field(j, "duration_s", where), actions, "duration_s (one per action)", where);
+  return s;
+}
+
 // nlohmann reports the 1-based byte index of the last character it read.
 std::string lineColumn(const std::string& text, std::size_t byte) {
   const std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text.size());
@@ -498,6 +532,7 @@ const char* toString(ActionType type) {
     case ActionType::Place: return "place";
     case ActionType::Push: return "push";
     case ActionType::Handover: return "handover";
+    case ActionType::Symbolic: return "symbolic";
   }
   return "unknown";
 }
@@ -505,13 +540,14 @@ const char* toString(ActionType type) {
 std::string planToJson(const Plan& plan) {
   ojson actions = ojson::array();
   for (std::size_t i = 0; i < plan.actions.size(); ++i) actions.push_back(actionToJson(plan.actions[i], i));
-  const ojson j{{"format", kFormat},
+  ojson j{{"format", kFormat},
                {"version", kVersion},
                {"problem", plan.problem},
                {"seed", plan.seed},
                {"cost", finite(plan.cost, "cost")},
                {"actions", std::move(actions)},
                {"statistics", statisticsToJson(plan.stats)}};
+  if (!plan.schedule.empty()) j["schedule"] = scheduleToJson(plan.schedule);
   std::string out;
   print(j, 0, out);
   out += '\n';
@@ -569,7 +605,7 @@ Plan readPlan(const std::string& path) {
   if (version != kVersion)
     r.fail("", "unsupported plan format version " + std::to_string(version) + " (this weave reads version " +
                    std::to_string(kVersion) + ")");
-  r.checkKeys(j, "", {"format", "version", "problem", "seed", "cost", "actions", "statistics"});
+  r.checkKeys(j, "", {"format", "version", "problem", "seed", "cost", "actions", "statistics", "schedule"});
 
   Plan plan;
   plan.problem = r.string(j, "problem", "");
@@ -579,6 +615,7 @@ Plan readPlan(const std::string& path) {
   if (!actions.is_array()) r.fail("", "field 'actions' must be an array, got " + Reader::describe(actions));
   for (std::size_t i = 0; i < actions.size(); ++i) plan.actions.push_back(readAction(r, actions[i], i));
   if (j.contains("statistics")) plan.stats = readStatistics(r, j.at("statistics"));
+  if (j.contains("schedule")) plan.schedule = readSchedule(r, j.at("schedule"), plan.actions.size());
   return plan;
 }
 
@@ -632,12 +669,19 @@ std::string planToText(const Plan& plan) {
       case ActionType::Handover:
         line << a.object << " from " << a.giver << " at " << xyz(a.X_WO) << " from base " << xyt(a.base);
         break;
+      case ActionType::Symbolic:
+        line << a.symbolic;
+        if (!a.robot.empty()) line << " at base " << xyt(a.base);
+        break;
       case ActionType::Push:
         line << a.object << " " << xyz(a.X_WO) << " -> " << xyz(a.X_WO_to);
         if (!a.placement.empty()) line << " placement " << a.placement;
         line << " from base " << xyt(a.base);
         break;
     }
+    if (i < plan.schedule.start_s.size() && i < plan.schedule.duration_s.size())
+      line << "  @ " << fixed(plan.schedule.start_s[i], 2) << ".."
+           << fixed(plan.schedule.start_s[i] + plan.schedule.duration_s[i], 2) << " s";
     out << line.str() << "\n";
   }
   return out.str();

@@ -1,22 +1,43 @@
 // The last stage of solve(): smoothing and timing every motion of a plan (solver.h).
 //
-// The plan is replayed on the problem's collision scene (objects where the plan has them at that
-// step; a carried object attached to the robot's base link), and each transit and transfer is
-// smoothed against that scene with geometry::smoothPath, which certifies the clearance of its
-// result and replays it at the validator's resolution before returning it. Then every motion is
-// timed under the robot's velocity and acceleration limits, and validatePlan checks the whole
-// plan; a smoothed motion it still rejects (the validator also requires the robot's bounding box
-// to stay over the floor, which smoothing only re-checks) goes back to the planner's path.
+// The plan is replayed on the problem's collision scene step by step: objects where the plan has
+// them at that step, every other robot at the configuration it has reached by then, holding what
+// it holds there (a giver waiting at a handover holds the object out), and the moving robot's
+// carried object attached to the link that holds it (a planar base's base link, an arm's hand
+// link). Each transit and transfer is smoothed against that scene with geometry::smoothPath,
+// which certifies the clearance of its result and replays it at the validator's resolution
+// before returning it. Then every motion is timed under the robot's velocity and acceleration
+// limits, and validatePlan checks the whole plan; a smoothed motion it still rejects (the
+// validator also requires the robot's bounding box to stay over the floor, which smoothing only
+// re-checks) goes back to the planner's path.
+//
+// Arms (joint_path): the straight tool moves at either end of a motion (leaving and reaching an
+// access configuration, arm_oracle.h) are kept as they are: the gripper must approach and leave
+// along that line, and at the access configuration the fingers are millimetres from the object,
+// within the clearance margin. Only the joint-space part between the two lines is smoothed, with
+// every joint weighted 1 (rad) and replayed at the validator's 0.02 rad.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <optional>
 
+#include "weave/geometry/inverse_kinematics.h"
+#include "weave/geometry/joint_motion.h"
 #include "weave/geometry/planar_motion.h"
 #include "weave/problem/problem_scene.h"
 #include "weave/solver/solver.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave {
 namespace {
 
 using geometry::Clock;
+
+// Tolerances of the straight tool moves' detection: IK holds the orientation to 1e-3 rad and the
+// position to 0.1 mm (joint_motion.h, CartesianOptions).
+constexpr double kLineOrientation_rad = 5e-3;
+constexpr double kLineOffset_m = 5e-4;
+constexpr double kArmReplayStep_rad = 0.02;  // ValidationOptions::step_rad
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -43,14 +64,274 @@ int indexOf(const std::vector<Object>& objects, const std::string& name) {
   return -1;
 }
 
+// A URDF robot (fixed or on a planar base): its motions are joint paths over the full q.
+bool isArm(const Robot& robot) { return !robot.model->footprint().has_value(); }
+
+// The link an arm holds objects with, as the validator finds it.
+int handLink(const geometry::RobotModel& m) { return geometry::handLinkOf(m); }
+
+// The number of segments at the start of `path` that are a straight move of link `link` with its
+// orientation fixed (0 when the path does not start with one; a line needs two segments).
+int straightToolSegments(const geometry::RobotModel& m, int link, const std::vector<Eigen::VectorXd>& path) {
+  if (path.size() < 3) return 0;
+  const Isometry3d X0 = m.forwardKinematics(path[0])[link];
+  const Isometry3d X1 = m.forwardKinematics(path[1])[link];
+  const Vector3d d1 = X1.translation() - X0.translation();
+  if (d1.norm() < 1e-4) return 0;
+  const Vector3d u = d1.normalized();
+  const Eigen::Quaterniond r0(X0.linear());
+  double along = 0.0;
+  int last = 0;
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const Isometry3d X = m.forwardKinematics(path[k])[link];
+    const Vector3d p = X.translation() - X0.translation();
+    const double s = p.dot(u);
+    if (r0.angularDistance(Eigen::Quaterniond(X.linear())) > kLineOrientation_rad) break;
+    if ((p - s * u).norm() > kLineOffset_m || s < along - kLineOffset_m) break;
+    along = s;
+    last = static_cast<int>(k);
+  }
+  return last >= 2 ? last : 0;
+}
+
+geometry::TimingLimits limitsOf(const Robot& robot, bool planar3) {
+  if (planar3) return {robot.velocityLimits().head<3>(), robot.accelerationLimits().head<3>()};
+  return {robot.velocityLimits(), robot.accelerationLimits()};
+}
+
 // Times action a along its path; fills the timing part of its statistics.
 void timeAction(const Robot& robot, PlanAction& a, MotionSmoothing& m) {
-  const geometry::TimingLimits limits{robot.velocityLimits().head<3>(), robot.accelerationLimits().head<3>()};
-  // Unwrapped: theta moves along the shorter arc between waypoints, as the validator replays it.
-  a.trajectory = geometry::timeParameterize(geometry::unwrapPath(toPath(a.path), {2}), limits);
+  if (isArm(robot)) {
+    a.trajectory = geometry::timeParameterize(a.joint_path, limitsOf(robot, false));
+  } else {
+    // Unwrapped: theta moves along the shorter arc between waypoints, as the validator replays it.
+    a.trajectory = geometry::timeParameterize(geometry::unwrapPath(toPath(a.path), {2}), limitsOf(robot, true));
+  }
   const geometry::TrajectoryStats ts = geometry::trajectoryStats(a.trajectory);
   m.duration_s = ts.duration_s;
   m.max_jerk = ts.max_jerk;
+}
+
+double motionLength(const Robot& robot, const PlanAction& a) {
+  if (!isArm(robot)) return geometry::pathLength(a.path);
+  return a.joint_path.empty() ? 0.0 : geometry::pathLength(a.joint_path, Eigen::VectorXd::Ones(a.joint_path[0].size()));
+}
+
+// Where every robot is and what it holds, replaying the plan's actions in order.
+struct Replay {
+  std::vector<Eigen::VectorXd> q;  // per robot, full configuration
+  std::vector<int> held;           // per robot: object index, or -1
+  std::vector<Isometry3d> X_HO;    // per robot: held object in the holding frame (base or hand link)
+  std::vector<Isometry3d> X_WO;    // per object, while no robot holds it
+  // Facts of the PDDL binding, for obstacles that exist only while a fact is false (the door).
+  SymbolicBinding binding;
+  std::vector<bool> fluents;
+
+  explicit Replay(const Problem& p) {
+    try {
+      binding = bindSymbolic(p);
+    } catch (const ProblemError&) {
+      // solve() bound it already; a failure here leaves every obstacle present, the validator names it
+    }
+    for (const auto& f : binding.layer.fluents) fluents.push_back(f.initial);
+    for (const Robot& r : p.robots) {
+      q.push_back(r.q_start);
+      held.push_back(-1);
+      X_HO.push_back(Isometry3d::Identity());
+    }
+    for (const Object& o : p.objects) X_WO.push_back(o.X_WO_initial);
+  }
+
+  Isometry3d holdingFrame(const Problem& p, int r) const {
+    const Robot& robot = p.robots[r];
+    if (isArm(robot)) return robot.model->forwardKinematics(q[r])[handLink(*robot.model)];
+    return geometry::poseFromPlanar(q[r][0], q[r][1], q[r][2]);
+  }
+
+  // The effect of action a (its motion ends where its path does).
+  void apply(const Problem& p, const PlanAction& a) {
+    const int r = indexOf(p.robots, a.robot);
+    const int o = a.object.empty() ? -1 : indexOf(p.objects, a.object);
+    if (a.type == ActionType::Symbolic) {  // deletes, then adds, as the validator replays it
+      if (const placement_graph::BoundSymbolicAction* b = binding.findAction(a.symbolic)) {
+        for (int f : b->action.del) fluents[f] = false;
+        for (int f : b->action.add) fluents[f] = true;
+      }
+      return;
+    }
+    if (r < 0) return;
+    const bool arm = isArm(p.robots[r]);
+    switch (a.type) {
+      case ActionType::Transit:
+      case ActionType::Transfer:
+        if (arm && !a.joint_path.empty() && a.joint_path.back().size() == q[r].size()) q[r] = a.joint_path.back();
+        if (!arm && !a.path.empty() && q[r].size() >= 3) q[r].head<3>() = a.path.back();
+        break;
+      case ActionType::Pick:
+        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
+        if (o >= 0) {
+          held[r] = o;
+          X_HO[r] = a.X_BO;
+        }
+        break;
+      case ActionType::Place:
+        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
+        if (o >= 0) X_WO[o] = a.X_WO;
+        if (held[r] == o) held[r] = -1;
+        break;
+      case ActionType::Push:
+        if (o >= 0) X_WO[o] = a.X_WO_to;
+        break;
+      case ActionType::Handover:
+        for (std::size_t g = 0; g < held.size(); ++g)
+          if (held[g] == o) held[g] = -1;
+        if (o >= 0) {
+          X_WO[o] = a.X_WO;
+          held[r] = o;
+          X_HO[r] = a.X_BO;
+        }
+        break;
+      default: break;
+    }
+  }
+
+  // Puts every robot at its configuration and every object where it is (held ones with their
+  // holder) in the scene.
+  void pose(const Problem& p, ProblemScene& ps) const {
+    for (std::size_t r = 0; r < q.size(); ++r) ps.scene.setRobotConfiguration(ps.robots[r], q[r]);
+    std::vector<Isometry3d> X = X_WO;
+    for (std::size_t r = 0; r < held.size(); ++r)
+      if (held[r] >= 0) X[held[r]] = holdingFrame(p, static_cast<int>(r)) * X_HO[r];
+    for (std::size_t k = 0; k < X.size(); ++k) ps.scene.setBodyPose(ps.object_bodies[k], X[k]);
+    for (const placement_graph::ConditionalObstacle& c : binding.layer.obstacles)
+      ps.scene.setEnabled(ps.obstacle_bodies[c.obstacle], c.presentIn(fluents));
+  }
+};
+
+// Arms: the path resampled every kArmResample_rad (largest joint change), then shortcut greedily:
+// from each point, on to the farthest following point such that the straight joint-space motion
+// to it replays collision-free at `step` (the validator's check), extending while that holds.
+// Corners are cut between waypoints too, which the planner's shortcutting (between its
+// waypoints only) leaves. Not Ipopt: certifying an arm's clearance costs seconds per path
+// (docs/arms.md).
+constexpr double kArmResample_rad = 0.1;
+
+geometry::Path replayShortcut(const geometry::ClearanceModel& m, const geometry::Path& path, const Eigen::VectorXd& step,
+                              Clock::time_point deadline) {
+  geometry::Path dense{path.front()};
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::VectorXd d = path[i + 1] - path[i];
+    const int pieces = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / kArmResample_rad)));
+    for (int p = 1; p < pieces; ++p) dense.push_back(path[i] + d * (static_cast<double>(p) / pieces));
+    dense.push_back(path[i + 1]);  // exactly, so that the ends stay the path's
+  }
+  geometry::Path out{dense.front()};
+  std::size_t i = 0;
+  while (i + 1 < dense.size()) {
+    std::size_t j = i + 1;
+    while (j + 1 < dense.size() && Clock::now() < deadline && geometry::replayPath(m, {dense[i], dense[j + 1]}, step) < 0) ++j;
+    out.push_back(dense[j]);
+    i = j;
+  }
+  return out;
+}
+
+struct Smoothed {
+  geometry::SmoothingResult result;
+  geometry::Path path;  // the whole motion (for arms with the straight tool moves kept)
+};
+
+// Smooths the motion of robot r (planar: a.path, arm: a.joint_path) in the scene as `replay`
+// has it before the motion. Returns nothing when the motion is not smoothed (the reason in m).
+std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, const Replay& replay, int r, int o,
+                                     const PlanAction& a, const SolverOptions& options, MotionSmoothing& m,
+                                     Clock::time_point deadline) {
+  const Robot& robot = problem.robots[r];
+  const bool arm = isArm(robot);
+  const geometry::RobotId robot_id = ps.robots[r];
+  geometry::CollisionScene& scene = ps.scene;
+  replay.pose(problem, ps);
+  const geometry::Path full = arm ? a.joint_path : geometry::unwrapPath(toPath(a.path), {2});
+  scene.setRobotConfiguration(robot_id, full.front());
+
+  // The part that is smoothed: for arms, between the straight tool moves.
+  int head = 0, tail = 0;
+  const int hand = arm ? handLink(*robot.model) : -1;
+  if (arm) {
+    head = straightToolSegments(*robot.model, hand, full);
+    std::vector<Eigen::VectorXd> reversed(full.rbegin(), full.rend());
+    tail = straightToolSegments(*robot.model, hand, reversed);
+  }
+  const int last = static_cast<int>(full.size()) - 1 - tail;
+  if (last <= head) {
+    m.status = "original";
+    m.message = "the motion is only the straight tool moves";
+    return std::nullopt;
+  }
+  const geometry::Path middle(full.begin() + head, full.begin() + last + 1);
+
+  std::vector<std::pair<geometry::BodyId, int>> attached;
+  std::vector<geometry::BodyId> allowed;
+  const geometry::BodyId body = a.type == ActionType::Transfer && o >= 0 ? ps.object_bodies[o] : -1;
+  if (body >= 0 && arm) {
+    scene.setBodyPose(body, robot.model->forwardKinematics(full.front())[hand] * a.X_BO);
+    geometry::attachHeld(scene, body, robot_id, hand);
+    attached.emplace_back(body, hand);
+  } else if (body >= 0) {
+    const geometry::BodyId base_body = scene.robotBodies(robot_id).front();
+    const int base_link = scene.linkOf(base_body);
+    const Eigen::VectorXd& q = full.front();
+    scene.setBodyPose(body, geometry::poseFromPlanar(q[0], q[1], q[2]) * a.X_BO);
+    scene.attach(body, robot_id, base_link);
+    for (geometry::BodyId link : scene.robotBodies(robot_id))
+      if (!scene.isCollisionAllowed(body, link)) {
+        scene.allowCollision(body, link);
+        allowed.push_back(link);
+      }
+    attached.emplace_back(body, base_link);
+  }
+  scene.setRobotConfiguration(robot_id, middle.front());
+
+  geometry::SmoothingOptions so = options.smoothing;
+  Smoothed out;
+  {
+    geometry::SceneClearance clearance(scene, robot_id, attached);
+    clearance.setFloorBounds(problem.floor_min_m, problem.floor_max_m);
+    if (arm) {
+      const Clock::time_point t_arm = Clock::now();
+      const Eigen::VectorXd step = Eigen::VectorXd::Constant(robot.model->numDofs(), kArmReplayStep_rad);
+      geometry::SmoothingResult& r = out.result;
+      r.length_before = geometry::pathLength(middle, Eigen::VectorXd::Ones(robot.model->numDofs()));
+      if (Clock::now() >= deadline) {
+        r.status = geometry::SmoothingStatus::Original;
+        r.path = middle;
+        r.message = "no time left to smooth";
+      } else {
+        r.path = replayShortcut(clearance, middle, step, deadline);
+        const bool free = geometry::replayPath(clearance, r.path, step) < 0;
+        r.status = free ? geometry::SmoothingStatus::Shortcut : geometry::SmoothingStatus::Original;
+        if (!free) r.path = middle;
+        r.message = free ? "arm: shortcut against the validator's replay at 0.02 rad; clearance not certified"
+                         : "arm: the shortcut path collides in the replay";
+      }
+      r.length_after = geometry::pathLength(r.path, Eigen::VectorXd::Ones(robot.model->numDofs()));
+      r.waypoints = static_cast<int>(r.path.size());
+      r.time_s = secondsSince(t_arm);
+    } else {
+      out.result = geometry::smoothPath(clearance, middle, so, deadline);
+    }
+  }
+  out.path.assign(full.begin(), full.begin() + head);
+  out.path.insert(out.path.end(), out.result.path.begin(), out.result.path.end());
+  out.path.insert(out.path.end(), full.begin() + last + 1, full.end());
+
+  if (body >= 0 && arm) {
+    geometry::detachHeld(scene, body, robot_id, hand);
+  } else if (body >= 0) {
+    scene.detach(body);
+    for (geometry::BodyId l : allowed) scene.allowCollision(body, l, false);
+  }
+  return out;
 }
 
 }  // namespace
@@ -69,92 +350,83 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   stats.motions.clear();
   stats.ipopt_iterations = 0;
   stats.ipopt_time_s = 0.0;
+  // The planner's motions, to go back to: planar paths, or arms' joint paths.
   std::vector<std::vector<Eigen::Vector3d>> original(plan.actions.size());
+  std::vector<std::vector<Eigen::VectorXd>> original_joints(plan.actions.size());
 
   ProblemScene ps = buildScene(problem);
-  std::vector<Isometry3d> X_WO;
-  for (const Object& o : problem.objects) X_WO.push_back(o.X_WO_initial);
+  for (std::size_t r = 0; r < problem.robots.size(); ++r)
+    if (isArm(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
+  Replay replay(problem);
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     PlanAction& a = plan.actions[i];
-    const int o = a.type == ActionType::Transit ? -1 : indexOf(problem.objects, a.object);
-    if (a.type == ActionType::Place && o >= 0) X_WO[o] = a.X_WO;
-    if (a.type == ActionType::Push && o >= 0) X_WO[o] = a.X_WO_to;
-    if (a.type != ActionType::Transit && a.type != ActionType::Transfer) continue;
     const int r = indexOf(problem.robots, a.robot);
-    if (r < 0 || a.path.empty()) continue;  // the validator names it
+    const bool motion = a.type == ActionType::Transit || a.type == ActionType::Transfer;
+    if (!motion || r < 0) {
+      replay.apply(problem, a);
+      continue;
+    }
     const Robot& robot = problem.robots[r];
+    const bool arm = isArm(robot);
+    if (arm ? a.joint_path.empty() : a.path.empty()) continue;  // the validator names it
+    const int o = a.type == ActionType::Transit ? -1 : indexOf(problem.objects, a.object);
     MotionSmoothing m;
     m.action = static_cast<int>(i);
-    m.length_before_m = geometry::pathLength(a.path);
+    m.length_before_m = motionLength(robot, a);
     original[i] = a.path;
+    original_joints[i] = a.joint_path;
     const Clock::time_point t_motion = Clock::now();
-    const bool planar3 = robot.model->baseType() == geometry::BaseType::Planar && robot.model->numDofs() == 3;
+    const bool planar3 = !arm && robot.model->numDofs() == 3;
+    const bool arm_ok = arm && a.joint_path.front().size() == robot.model->numDofs();
     if (!options.smooth) {
       m.status = "skipped";
-    } else if (!planar3) {
+    } else if (!planar3 && !arm_ok) {
       m.status = "skipped";
-      m.message = "only 3-dof planar bases are smoothed in plans";
-    } else {
-      const geometry::RobotId robot_id = ps.robots[r];
-      geometry::CollisionScene& scene = ps.scene;
-      for (std::size_t k = 0; k < X_WO.size(); ++k) scene.setBodyPose(ps.object_bodies[k], X_WO[k]);
-      scene.setRobotConfiguration(robot_id, a.path.front());
-      std::vector<std::pair<geometry::BodyId, int>> attached;
-      std::vector<geometry::BodyId> allowed;
-      const geometry::BodyId base_body = scene.robotBodies(robot_id).front();
-      const int base_link = scene.linkOf(base_body);
-      if (a.type == ActionType::Transfer && o >= 0) {
-        const geometry::BodyId body = ps.object_bodies[o];
-        const Eigen::Vector3d& q = a.path.front();
-        scene.setBodyPose(body, geometry::poseFromPlanar(q.x(), q.y(), q.z()) * a.X_BO);
-        scene.attach(body, robot_id, base_link);
-        for (geometry::BodyId link : scene.robotBodies(robot_id))
-          if (!scene.isCollisionAllowed(body, link)) {
-            scene.allowCollision(body, link);
-            allowed.push_back(link);
-          }
-        attached.emplace_back(body, base_link);
-      }
-      {
-        geometry::SceneClearance clearance(scene, robot_id, attached);
-        clearance.setFloorBounds(problem.floor_min_m, problem.floor_max_m);
-        const geometry::Path path = geometry::unwrapPath(toPath(a.path), {2});
-        const geometry::SmoothingResult s = geometry::smoothPath(clearance, path, options.smoothing, deadline);
-        m.status = toString(s.status);
-        m.message = s.message;
-        m.min_clearance_m = s.min_clearance_m;
-        m.ipopt_iterations = s.ipopt_iterations;
-        m.ipopt_time_s = s.ipopt_time_s;
-        if (s.status != geometry::SmoothingStatus::Original) a.path = fromPath(s.path);
-      }
-      for (const auto& [body, link] : attached) {
-        scene.detach(body);
-        for (geometry::BodyId l : allowed) scene.allowCollision(body, l, false);
+      m.message = "only 3-dof planar footprint robots and URDF robots are smoothed in plans";
+    } else if (std::optional<Smoothed> s = smoothMotion(problem, ps, replay, r, o, a, options, m, deadline)) {
+      m.status = toString(s->result.status);
+      m.message = s->result.message;
+      m.min_clearance_m = s->result.min_clearance_m;
+      m.ipopt_iterations = s->result.ipopt_iterations;
+      m.ipopt_time_s = s->result.ipopt_time_s;
+      if (s->result.status != geometry::SmoothingStatus::Original) {
+        if (arm)
+          a.joint_path = s->path;
+        else
+          a.path = fromPath(s->path);
       }
     }
     timeAction(robot, a, m);
-    a.cost = geometry::pathLength(a.path);
+    a.cost = motionLength(robot, a);
     m.length_after_m = a.cost;
     m.time_s = secondsSince(t_motion);
     stats.ipopt_iterations += m.ipopt_iterations;
     stats.ipopt_time_s += m.ipopt_time_s;
     stats.motions.push_back(m);
+    replay.apply(problem, a);
   }
 
   stats.smoothing_time_s = secondsSince(t0);  // the validation below is not smoothing
   ValidationResult v = validatePlan(problem, plan);
   // A rejected smoothed motion goes back to the planner's path (at most once each).
-  while (!v.ok && v.action >= 0 && !original[v.action].empty() && original[v.action] != plan.actions[v.action].path) {
+  auto changed = [&](int i) {
+    const PlanAction& a = plan.actions[i];
+    return (!original[i].empty() && original[i] != a.path) ||
+           (!original_joints[i].empty() && original_joints[i] != a.joint_path);
+  };
+  while (!v.ok && v.action >= 0 && changed(v.action)) {
     PlanAction& a = plan.actions[v.action];
+    const Robot& robot = problem.robots[indexOf(problem.robots, a.robot)];
     for (MotionSmoothing& m : stats.motions)
       if (m.action == v.action) {
         m.message = "smoothed path rejected by the validator (" + v.message + "); the planner's path is kept";
         m.status = "original";
         a.path = original[v.action];
-        a.cost = geometry::pathLength(a.path);
+        a.joint_path = original_joints[v.action];
+        a.cost = motionLength(robot, a);
         m.length_after_m = a.cost;
         m.min_clearance_m = 0.0;
-        timeAction(problem.robots[indexOf(problem.robots, a.robot)], a, m);
+        timeAction(robot, a, m);
       }
     v = validatePlan(problem, plan);
   }

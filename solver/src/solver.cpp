@@ -13,6 +13,8 @@
 #include "free_space_oracle.h"
 #include "multi_robot_solver.h"
 #include "weave/solver/refinement_loop.h"
+#include "weave/solver/schedule.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave {
 namespace {
@@ -186,8 +188,10 @@ const char* toString(SolveStatus status) {
   return "";
 }
 
-SolveResult solve(const Problem& problem, const SolverOptions& options) {
-  if (problem.robots.size() > 1) return solveMultiRobot(problem, options);  // multi_robot_solver.h
+// The step plan, smoothed, timed and validated; solve() then schedules it.
+static SolveResult solveSteps(const Problem& problem, const SolverOptions& options) {
+  // Several robots, or PDDL actions bound to geometry (docs/symbolic-actions.md; one robot too).
+  if (problem.robots.size() > 1 || usesSymbolicLayer(problem)) return solveMultiRobot(problem, options);
   if (placement_graph::isArmProblem(problem)) return solveArm(problem, options);  // arm_oracle.h
   SolveRun run(problem, options);
   const Clock::time_point t0 = run.t0, deadline = run.deadline;
@@ -237,6 +241,19 @@ SolveResult solve(const Problem& problem, const SolverOptions& options) {
   stats.total_time_s = secondsSince(t0);
   if (!v.ok) throw std::logic_error("the solver's plan failed validation: " + v.message);
   return finish(SolveStatus::PlanFound, "");
+}
+
+SolveResult solve(const Problem& problem, const SolverOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  SolveResult r = solveSteps(problem, options);
+  if (r.status != SolveStatus::PlanFound) return r;
+  // The timed parallel schedule (schedule.h), validated; within what is left of the time limit.
+  const Clock::time_point deadline =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_limit_s));
+  const std::string note = scheduleSolvedPlan(problem, r.plan, ScheduleOptions{}, deadline);
+  if (options.log) options.log(note);
+  r.plan.stats.total_time_s = secondsSince(t0);
+  return r;
 }
 
 }  // namespace weave

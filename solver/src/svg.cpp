@@ -1,4 +1,5 @@
 #include "weave/solver/plan.h"
+#include "weave/solver/symbolic_binding.h"
 
 #include <algorithm>
 #include <cmath>
@@ -191,6 +192,34 @@ struct Label {
 
 }  // namespace
 
+// For an obstacle bound to a fact: from which step of the plan it is absent (and again present).
+static std::string conditionalNote(const Problem& problem, const Plan* plan, const Obstacle& ob) {
+  if (!plan) return "";
+  SymbolicBinding b;
+  try {
+    b = bindSymbolic(problem);
+  } catch (const ProblemError&) {
+    return "";
+  }
+  const auto it = std::find_if(b.layer.obstacles.begin(), b.layer.obstacles.end(),
+                               [&](const auto& c) { return &problem.obstacles[c.obstacle] == &ob; });
+  if (it == b.layer.obstacles.end()) return "";
+  std::vector<bool> fluents;
+  for (const auto& f : b.layer.fluents) fluents.push_back(f.initial);
+  bool present = it->presentIn(fluents);
+  std::string note = present ? "" : " (absent at the start";
+  for (const PlanAction& a : plan->actions) {
+    const auto* sa = a.type == ActionType::Symbolic ? b.findAction(a.symbolic) : nullptr;
+    if (!sa) continue;
+    for (int f : sa->action.del) fluents[f] = false;
+    for (int f : sa->action.add) fluents[f] = true;
+    if (it->presentIn(fluents) == present) continue;
+    present = !present;
+    note += (note.empty() ? " (" : ", ") + std::string(present ? "present" : "absent") + " after step " + std::to_string(a.step);
+  }
+  return note.empty() ? "" : note + ")";
+}
+
 std::string planToSvg(const Problem& problem, const Plan* plan) {
   const Vector2d size = problem.floor_max_m - problem.floor_min_m;
   const double extent = std::max({size.x(), size.y(), 0.1});
@@ -253,8 +282,14 @@ std::string planToSvg(const Problem& problem, const Plan* plan) {
     s.fill = "#b0b0b0";
     s.stroke = "#555555";
     s.stroke_width = line;
+    std::string label = ob.name;
+    if (!ob.present_unless.empty()) {  // bound to a fact (docs/symbolic-actions.md): dashed
+      s.dash = num(line * 4) + "," + num(line * 3);
+      s.opacity = 0.4;
+      label += " unless " + ob.present_unless + conditionalNote(problem, plan, ob);
+    }
     drawOutline(body, o, s);
-    labels.push_back({centerOf(o), ob.name, "#333333"});
+    labels.push_back({centerOf(o), label, "#333333"});
   }
   body << "  </g>\n";
 

@@ -9,6 +9,7 @@
 
 #include "weave/geometry/inverse_kinematics.h"
 #include "weave/problem/problem_scene.h"
+#include "weave/solver/symbolic_binding.h"
 
 namespace weave {
 
@@ -39,6 +40,27 @@ double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 bool samePose(const Isometry3d& a, const Isometry3d& b) {
   return (a.translation() - b.translation()).norm() <= kSameTolerance &&
          rotationAngle(a.linear(), b.linear()) <= kSameTolerance;
+}
+// The same pose of an object of this shape: equal, or turned by one of the shape's own
+// symmetries (a sphere any way, a cylinder about its axis, a box by a rotation that maps its
+// axes onto axes of equal extent). A square box held from two sides differing by 90 degrees is
+// the same physical state.
+bool sameObjectPose(const geometry::Shape& shape, const Isometry3d& a, const Isometry3d& b) {
+  if ((a.translation() - b.translation()).norm() > kSameTolerance) return false;
+  if (rotationAngle(a.linear(), b.linear()) <= kSameTolerance) return true;
+  const Eigen::Matrix3d R = a.linear().transpose() * b.linear();  // b's axes in a's frame
+  if (std::holds_alternative<geometry::Sphere>(shape)) return true;
+  if (std::holds_alternative<geometry::Cylinder>(shape)) return (R.col(2) - Eigen::Vector3d::UnitZ()).norm() <= kSameTolerance;
+  if (const auto* box = std::get_if<geometry::Box>(&shape)) {
+    for (int j = 0; j < 3; ++j) {
+      int axis = -1;
+      for (int i = 0; i < 3; ++i)
+        if (std::abs(std::abs(R(i, j)) - 1.0) <= kSameTolerance) axis = i;
+      if (axis < 0 || std::abs(box->size_m[axis] - box->size_m[j]) > 1e-9) return false;
+    }
+    return true;
+  }
+  return false;
 }
 bool sameBase(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return (a.head<2>() - b.head<2>()).norm() <= kSameTolerance && std::abs(wrapAngle(a.z() - b.z())) <= kSameTolerance;
@@ -71,6 +93,13 @@ class Validator {
       robots_.push_back(std::move(r));
     }
     for (const Object& o : p_.objects) poses_.push_back(o.X_WO_initial);
+    try {
+      binding_ = bindSymbolic(p_);
+    } catch (const ProblemError& e) {
+      binding_error_ = e.what();
+    }
+    for (const auto& f : binding_.layer.fluents) fluents_.push_back(f.initial);
+    updateConditionalObstacles();
   }
 
   ValidationResult run(const Plan& plan) {
@@ -78,8 +107,13 @@ class Validator {
       return fail(-1, "the plan is for problem '" + plan.problem + "', not '" + p_.name + "'");
     if (!(options_.step_m > 0.0) || !(options_.step_rad > 0.0))
       return fail(-1, "validation steps must be positive");
+    if (!binding_error_.empty()) return fail(-1, binding_error_);
     for (std::size_t i = 0; i < plan.actions.size(); ++i) {
       const PlanAction& a = plan.actions[i];
+      if (a.type == ActionType::Symbolic) {
+        if (std::optional<Violation> v = applySymbolic(a)) return fail(static_cast<int>(i), prefix(a, i) + v->message);
+        continue;
+      }
       if (std::optional<Violation> v = apply(a)) return fail(static_cast<int>(i), prefix(a, i) + v->message);
     }
     for (std::size_t r = 0; r < robots_.size(); ++r)
@@ -101,6 +135,45 @@ class Validator {
     r.action = action;
     r.message = std::move(message);
     return r;
+  }
+
+  // Obstacles bound to fluents are in the scene exactly while their fluent says so.
+  void updateConditionalObstacles() {
+    for (const auto& c : binding_.layer.obstacles) ps_.scene.setEnabled(ps_.obstacle_bodies[c.obstacle], c.presentIn(fluents_));
+  }
+
+  // A PDDL action bound to geometry (docs/symbolic-actions.md): its robot stands at `base`, inside
+  // every region of its robot-in preconditions; every object of an object-in precondition rests
+  // in its region (not in a hand); its fluent preconditions hold. Deletes, then adds; an obstacle
+  // that appears may not collide with anything.
+  std::optional<Violation> applySymbolic(const PlanAction& a) {
+    const placement_graph::BoundSymbolicAction* b = binding_.findAction(a.symbolic);
+    if (!b) return Violation{"unknown symbolic action '" + a.symbolic + "' (not a ground action of the problem's PDDL domain)"};
+    if (b->robot >= 0) {
+      const int r = robotIndex(a.robot);
+      if (r != b->robot) return Violation{a.symbolic + " is done by " + p_.robots[b->robot].name + ", not by '" + a.robot + "'"};
+      if (!sameBase(a.base, base(r))) return Violation{"the base is " + xyt(a.base) + " but the robot is at " + xyt(base(r))};
+      for (int g : b->robot_regions)
+        if (!pointInPolygon(base(r).head<2>(), p_.regions[g].polygon_W_m))
+          return Violation{"robot " + a.robot + " at " + xyt(base(r)) + " is not in " + p_.regions[g].name};
+    } else if (!a.robot.empty()) {
+      return Violation{a.symbolic + " involves no robot, but the plan names '" + a.robot + "'"};
+    }
+    for (const auto& [o, g] : b->object_in)
+      if (holderOf(o) >= 0 || !objectIn(p_, p_.objects[o], poses_[o], p_.regions[g].name))
+        return Violation{p_.objects[o].name + " is not in " + p_.regions[g].name};
+    for (const auto& v : b->action.preconditions)
+      if (fluents_[v.fluent] != v.value)
+        return Violation{"precondition " + std::string(v.value ? "" : "(not ") + binding_.layer.fluents[v.fluent].name +
+                         (v.value ? "" : ")") + " does not hold"};
+    std::vector<bool> before = fluents_;
+    for (int f : b->action.del) fluents_[f] = false;
+    for (int f : b->action.add) fluents_[f] = true;
+    updateConditionalObstacles();
+    for (const auto& c : binding_.layer.obstacles)
+      if (c.presentIn(fluents_) && !c.presentIn(before))
+        if (auto v = penetrates(ps_.obstacle_bodies[c.obstacle])) return Violation{"an obstacle appears: " + v->message};
+    return std::nullopt;
   }
 
   static std::string prefix(const PlanAction& a, std::size_t i) {
@@ -302,18 +375,7 @@ class Validator {
   // ---- fixed-base arms: joint-space paths, the held object attached to the hand link (the
   // parent of the link named "*_grasptarget"; docs/arms.md) ----
 
-  int handLink(int r) const {
-    const geometry::RobotModel& m = *p_.robots[r].model;
-    const std::string suffix = "_grasptarget";
-    for (std::size_t l = 0; l < m.links().size(); ++l) {
-      const std::string& n = m.links()[l].name;
-      if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
-        const int j = m.links()[l].parent_joint;
-        return j >= 0 ? m.joints()[j].parent_link : static_cast<int>(l);
-      }
-    }
-    return static_cast<int>(m.links().size()) - 1;
-  }
+  int handLink(int r) const { return geometry::handLinkOf(*p_.robots[r].model); }
 
   Isometry3d handPose(int r, const Eigen::VectorXd& q) const { return p_.robots[r].model->forwardKinematics(q)[handLink(r)]; }
 
@@ -376,6 +438,46 @@ class Validator {
     return std::nullopt;
   }
 
+  // An arm motion's trajectory, if it has one: within the joints' velocity and acceleration
+  // limits, from joint_path's first configuration to its last through every waypoint in order
+  // (each sample on the straight joint-space segment it is in), so that moveArm covers it.
+  std::optional<Violation> timedArm(int r, const PlanAction& a) const {
+    const geometry::Trajectory& t = a.trajectory;
+    if (t.q.empty()) return std::nullopt;
+    const Robot& robot = p_.robots[r];
+    const geometry::TimingLimits limits{robot.velocityLimits(), robot.accelerationLimits()};
+    for (std::size_t k = 0; k < t.q.size(); ++k)
+      if (t.q[k].size() != limits.max_velocity.size())
+        return Violation{"trajectory sample " + std::to_string(k) + " has " + std::to_string(t.q[k].size()) +
+                         " joint values, the robot has " + std::to_string(limits.max_velocity.size())};
+    if (const std::string m = geometry::checkTrajectory(t, limits, kLimitTolerance); !m.empty())
+      return Violation{"trajectory: " + m};
+    const std::vector<Eigen::VectorXd>& path = a.joint_path;
+    if (path.empty()) return Violation{"trajectory without a joint_path"};
+    for (const Eigen::VectorXd& q : path)
+      if (q.size() != limits.max_velocity.size()) return std::nullopt;  // moveArm names it
+    auto on = [](const Eigen::VectorXd& q, const Eigen::VectorXd& w) { return (q - w).cwiseAbs().maxCoeff() <= kSameTolerance; };
+    auto onSegment = [](const Eigen::VectorXd& q, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+      const Eigen::VectorXd d = v - u;
+      if (d.squaredNorm() < 1e-18) return false;
+      const double s = (q - u).dot(d) / d.squaredNorm();
+      return s >= -1e-9 && s <= 1 + 1e-9 && (q - (u + s * d)).cwiseAbs().maxCoeff() <= kSameTolerance;
+    };
+    if (!on(t.q.front(), path.front())) return Violation{"trajectory does not start at joint_path's first configuration"};
+    if (!on(t.q.back(), path.back())) return Violation{"trajectory does not end at joint_path's last configuration"};
+    std::size_t w = 0;  // the sample is on segment w -> w + 1 (or at waypoint w)
+    for (std::size_t k = 0; k < t.q.size(); ++k) {
+      while (w + 1 < path.size() && on(t.q[k], path[w + 1])) ++w;
+      if (on(t.q[k], path[w])) continue;
+      if (w + 1 < path.size() && onSegment(t.q[k], path[w], path[w + 1])) continue;
+      return Violation{"trajectory sample " + std::to_string(k) + " (t = " + fmt(t.t_s[k], 3) +
+                       " s) is not on the joint path after waypoint " + std::to_string(w)};
+    }
+    if (w + 1 != path.size() && !(path.size() == 1 && w == 0))
+      return Violation{"trajectory ends before joint_path's waypoint " + std::to_string(w + 1)};
+    return std::nullopt;
+  }
+
   bool restsOnObject(int o, const Isometry3d& X_WO) const {
     for (std::size_t o2 = 0; o2 < p_.objects.size(); ++o2)
       if (static_cast<int>(o2) != o && holderOf(static_cast<int>(o2)) < 0 &&
@@ -399,10 +501,12 @@ class Validator {
     switch (a.type) {
       case ActionType::Transit:
         if (s.held >= 0) return Violation{"the robot holds " + p_.objects[s.held].name};
+        if (auto v = timedArm(r, a)) return v;
         return moveArm(r, a.joint_path);
       case ActionType::Transfer:
         if (s.held != o) return Violation{"the robot does not hold " + p_.objects[o].name};
         if (!samePose(a.X_BO, s.X_BO)) return Violation{"X_BO " + xyz(a.X_BO) + " is not the carried pose of the pick"};
+        if (auto v = timedArm(r, a)) return v;
         return moveArm(r, a.joint_path);
       case ActionType::Pick: {
         if (s.held >= 0) return Violation{"the robot holds " + p_.objects[s.held].name};
@@ -431,6 +535,10 @@ class Validator {
         setObjectPose(o, a.X_WO);
         if (auto v = outsideFloor(objectBody(o))) return Violation{"placed at X_WO, " + v->message};
         if (auto v = penetrates(objectBody(o))) return Violation{"placed at X_WO, " + v->message};
+        for (std::size_t o2 = 0; o2 < p_.objects.size(); ++o2)
+          if (static_cast<int>(o2) != o && holderOf(static_cast<int>(o2)) < 0 &&
+              objectOn(p_.objects[o], a.X_WO, p_.objects[o2], poses_[o2]) && !mayStandOn(p_.objects[o], p_.objects[o2]))
+            return Violation{p_.objects[o].name + " may not stand on " + p_.objects[o2].name + " (its may_stand_on)"};
         if (!rests(o, a.X_WO) && !restsOnObject(o, a.X_WO))
           return Violation{p_.objects[o].name + " at " + xyz(a.X_WO) +
                            " does not rest on the floor, a region, a container or another object"};
@@ -438,6 +546,7 @@ class Validator {
       }
       case ActionType::Push: return Violation{"an arm does not push"};
       case ActionType::Handover: return Violation{"arms do not hand over yet"};
+      case ActionType::Symbolic: break;  // replayed by run()
     }
     return Violation{"unknown action type"};
   }
@@ -446,7 +555,8 @@ class Validator {
     const int r = robotIndex(a.robot);
     if (r < 0) return Violation{"unknown robot '" + a.robot + "'"};
     const Robot& robot = p_.robots[r];
-    if (robot.model->baseType() != geometry::BaseType::Planar) return applyArm(r, a);
+    // URDF arms, on a fixed or a planar base: joint paths over the full q (base dofs included).
+    if (robot.model->baseType() != geometry::BaseType::Planar || robot.kind == RobotKind::Urdf) return applyArm(r, a);
     RobotState& s = robots_[r];
     int o = -1;
     if (a.type != ActionType::Transit) {
@@ -528,6 +638,7 @@ class Validator {
         return sweep(o, a.X_WO, a.X_WO_to);
       }
 
+      case ActionType::Symbolic: return Violation{"a symbolic action is replayed apart"};  // run() does
       case ActionType::Handover: {
         // The taker (robot r) takes o from the giver: both stand where they are, the giver holds
         // o at X_WO, and the taker's grasp at its base puts o at the same pose (the grasps meet).
@@ -541,7 +652,7 @@ class Validator {
         if (!samePose(a.X_WO, poses_[o]))
           return Violation{p_.objects[o].name + " is not at X_WO " + xyz(a.X_WO) + ": the giver holds it at " + xyz(poses_[o])};
         const Isometry3d X_WO_taker = geometry::poseFromPlanar(a.base.x(), a.base.y(), a.base.z()) * a.X_BO;
-        if (!samePose(X_WO_taker, poses_[o]))
+        if (!sameObjectPose(p_.objects[o].shape, X_WO_taker, poses_[o]))
           return Violation{"the grasps do not meet: the taker's grasp holds " + p_.objects[o].name + " at " + xyz(X_WO_taker) +
                            ", the giver's at " + xyz(poses_[o])};
         const Object& obj = p_.objects[o];
@@ -670,7 +781,13 @@ class Validator {
         return std::nullopt;
       }
       case GoalKind::Fact:
-        return Violation{"fact goal " + g.fact + " cannot be checked: fact goals need the PDDL layer"};
+        for (const FactGoal& fg : binding_.fact_goals) {
+          if (&p_.goals[fg.goal] != &g) continue;
+          const bool holds = fg.fluent < 0 ? fg.static_holds : fluents_[fg.fluent] == fg.value;
+          if (!holds) return Violation{"fact goal " + g.fact + " does not hold"};
+          return std::nullopt;
+        }
+        return Violation{"fact goal " + g.fact + " cannot be checked: the problem names no PDDL domain"};
     }
     return Violation{"unknown goal kind"};
   }
@@ -678,6 +795,9 @@ class Validator {
   const Problem& p_;
   ValidationOptions options_;
   ProblemScene ps_;
+  SymbolicBinding binding_;
+  std::string binding_error_;
+  std::vector<bool> fluents_;  // of binding_.layer.fluents, in the current state
   std::vector<RobotState> robots_;
   std::vector<Isometry3d> poses_;  // current object poses (held objects: their carried pose)
   std::vector<char> arm_ready_;    // per robot: coupled fingers allowed (arms)
@@ -687,7 +807,11 @@ class Validator {
 
 ValidationResult validatePlan(const Problem& problem, const Plan& plan, const ValidationOptions& options) {
   Validator v(problem, options);
-  return v.run(plan);
+  ValidationResult r = v.run(plan);
+  if (!r.ok || plan.schedule.empty()) return r;
+  ValidationResult s = validateSchedule(problem, plan, options);  // validate_schedule.cpp
+  if (s.ok) s.message = r.message + "; " + s.message;
+  return s;
 }
 
 }  // namespace weave

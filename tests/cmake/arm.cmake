@@ -4,6 +4,18 @@ weave_add_test(arm_tests
   SOURCES solver/arm_sussman_test.cpp
   DEPS weave_solver)
 
+# Towers of Hanoi, blocks world 5-8 and benchmark problem 2 (examples/panda_table): solved,
+# validated, the stacking rule (may_stand_on) enforced.
+weave_add_test(arm_hanoi_tests
+  SOURCES solver/arm_hanoi_test.cpp
+  DEPS weave_solver)
+# Hanoi with 5 discs: 31 moves, 10 s alone, up to 45 s on a loaded 2-core machine (31 SMT
+# horizons), above the budget of an ordinary test; labelled slow (ctest -LE slow leaves it out).
+add_test(NAME arm.hanoi5
+         COMMAND ${CMAKE_COMMAND} -E env WEAVE_SLOW_TESTS=1 $<TARGET_FILE:arm_hanoi_tests>
+                 --gtest_filter=ArmHanoiTest.SolvesHanoiWithFiveDiscs)
+set_tests_properties(arm.hanoi5 PROPERTIES LABELS slow TIMEOUT 600)
+
 # weave solve on the arm examples: a plan is found, written, and accepted by weave validate.
 foreach(example sussman three_blocks blocks4)
   add_test(NAME cli.solve.panda_${example}
@@ -14,3 +26,16 @@ endforeach()
 add_test(NAME cli.solve.panda_time_limit
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 3 $<TARGET_FILE:weave> solve --time-limit 0.0001
                  ${PROJECT_SOURCE_DIR}/examples/panda_table/sussman.yaml)
+
+# Grasp templates and the Panda on a planar base (docs/arms.md, "Mobile base"): the imported
+# clutter scene of the benchmark solved and validated.
+weave_add_test(arm_mobile_tests
+  SOURCES solver/arm_mobile_test.cpp
+  DEPS weave_solver)
+# weave solve on the benchmark's clutter_1 scene with problem 1 (bs1 from table1 to table3):
+# exit code 0, and weave validate accepts the plan it wrote.
+add_test(NAME cli.solve.lagriffoul_clutter_pb1
+         COMMAND sh -c "d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \"$0\" solve \"$1\" --problem \"$2\" --robot panda --seed 1 --time-limit 240 --max-horizon 3 --no-smooth -o \"$d/plan.json\" > \"$d/out\" && grep -q '^plan found' \"$d/out\" && \"$0\" validate \"$1\" --problem \"$2\" --robot panda \"$d/plan.json\" | grep -q '^valid'"
+                 $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_1.xml
+                 ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_pb1.pddl)
+set_tests_properties(cli.solve.lagriffoul_clutter_pb1 PROPERTIES TIMEOUT 400)

@@ -4,3 +4,6 @@ weave_add_test(smoothing_tests SOURCES geometry/smoothing_test.cpp DEPS weave_ge
 add_test(NAME cli.solve.no_smooth
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_no_smooth.sh $<TARGET_FILE:weave>
                  ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n2.yaml)
+# Arm motions in weave solve smoothed and timed, the Panda's link hulls, several robots smoothed
+# against each other where they stand.
+weave_add_test(arm_smoothing_tests SOURCES solver/arm_smoothing_test.cpp DEPS weave_solver)

@@ -147,6 +147,70 @@ TEST(Smoothing, FreeStraightLineBecomesNearlyStraight) {
   EXPECT_LT(r.length_after, r.length_before);
 }
 
+// A certified straight line between the ends is the exact optimum of the objective (evenly
+// spaced points on it: no acceleration, least velocity term): it comes back without Ipopt.
+TEST(Smoothing, CertifiedStraightLineNeedsNoIpopt) {
+  CollisionScene scene;
+  addBox(scene, "far_block", 1.0, 1.5, 2.0, 2.5);
+  const RobotModel model = boxRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  const Path path = {xyt(0, 0, 0), xyt(0.5, 0.4, 0.6), xyt(1.0, -0.3, -0.5), xyt(2.0, 0, 0)};
+  const SmoothingOptions o = planarOptions();
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.ipopt_iterations, 0);
+  EXPECT_EQ(r.ipopt_solves, 0);
+  ASSERT_EQ(r.path.size(), 2u);
+  EXPECT_EQ(r.path.front(), path.front());
+  EXPECT_EQ(r.path.back(), path.back());
+  EXPECT_NEAR(r.length_after, 2.0, 1e-12);
+  EXPECT_GE(r.min_clearance_m, o.margin_m);
+  EXPECT_LE(r.min_clearance_m, sampledClearance(scene, robot, scene.robotBodies(robot), r.path) + 1e-9);
+}
+
+// The start is 2 mm from a wall, closer than the 3 mm margin: no row at it could keep the margin
+// (a segment's bound is at most the clearance of its ends), so the first segment keeps half of
+// the start's clearance and every other one the margin. Ipopt smooths it instead of failing.
+TEST(Smoothing, EndCloserThanTheMarginIsStillSmoothed) {
+  CollisionScene scene;
+  addBox(scene, "wall", 0.202, 0.5, -2.0, 2.0);
+  const RobotModel model = diskRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  const Path path = {xyt(0, 0, 0), xyt(-0.3, 0.3, 0), xyt(-0.6, -0.25, 0.3), xyt(-0.9, 0.3, -0.2), xyt(-1.2, -0.2, 0)};
+  const std::vector<BodyId> bodies = scene.robotBodies(robot);
+  const double start_clearance = sampledClearance(scene, robot, bodies, {path.front(), path.front()});
+  ASSERT_NEAR(start_clearance, 0.002, 1e-6);
+  const SmoothingOptions o = planarOptions();  // margin 3 mm
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_GT(r.ipopt_iterations, 0);
+  ASSERT_GE(r.path.size(), 3u);
+  EXPECT_TRUE(r.path.front().isApprox(path.front(), 1e-12));
+  EXPECT_TRUE(r.path.back().isApprox(path.back(), 1e-12));
+  // Measured here: half the start's clearance on the first segment, the margin after it.
+  EXPECT_GE(sampledClearance(scene, robot, bodies, r.path), 0.5 * start_clearance - 1e-4);
+  EXPECT_GE(sampledClearance(scene, robot, bodies, Path(r.path.begin() + 1, r.path.end())), o.margin_m - 1e-4);
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_LT(xyLength(r.path), 0.8 * xyLength(path));
+}
+
+// certifiedClearance halves segments only where it matters; it stays a lower bound of the
+// clearance and within half a 1 cm piece of it.
+TEST(Smoothing, CertifiedClearanceIsATightLowerBound) {
+  Passage p;
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.9, 0.015, 0.4), xyt(1.3, -0.01, -0.3), xyt(2.0, 0.5, 0)};
+  SceneClearance clearance(p.scene, p.robot);
+  const double sampled = sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), path);
+  ASSERT_GT(sampled, 0.005);
+  ASSERT_LT(sampled, 0.03);
+  const double certified = certifiedClearance(clearance, path);
+  EXPECT_LE(certified, sampled + 1e-9);
+  EXPECT_GE(certified, sampled - 0.0065);
+}
+
 TEST(Smoothing, CarriedBodyKeepsItsClearance) {
   // A robot carrying a long bar in front of it through the passage: the bar is what is tight.
   Passage p;

@@ -189,6 +189,7 @@ TEST_F(ArmTest, ValidatorRejectsTamperedArmPlans) {
     Plan bad = r.plan;
     bad.actions.erase(bad.actions.begin(), bad.actions.begin() + 4);
     bad.actions[0].joint_path.front() = p.robots[0].q_start;  // the transit starts at the start
+    bad.actions[0].trajectory = {};  // a tampered path: its trajectory no longer follows it
     const ValidationResult v = validatePlan(p, bad);
     EXPECT_FALSE(v.ok);
     EXPECT_EQ(v.action, 3);
@@ -199,6 +200,7 @@ TEST_F(ArmTest, ValidatorRejectsTamperedArmPlans) {
     bad.problem = r.plan.problem;
     PlanAction transit = actions[8];  // the transit to A's pick configuration
     transit.joint_path = {p.robots[0].q_start, actions[9].joint_path.front()};
+    transit.trajectory = {};  // a tampered path: its trajectory no longer follows it
     bad.actions = {transit, actions[9]};
     const ValidationResult v = validatePlan(p, bad);
     EXPECT_FALSE(v.ok);
@@ -213,6 +215,7 @@ TEST_F(ArmTest, ValidatorRejectsTamperedArmPlans) {
     const geometry::RobotModel& model = *p.robots[0].model;
     ASSERT_LT(model.forwardKinematics(q)[model.linkIndex("panda_hand")].translation().z(), 0.7);  // below the top
     path.insert(path.begin() + 1, q);
+    bad.actions[0].trajectory = {};  // a tampered path: its trajectory no longer follows it
     const ValidationResult v = validatePlan(p, bad);
     EXPECT_FALSE(v.ok);
     EXPECT_EQ(v.action, 0);

@@ -465,7 +465,8 @@ TEST_F(ValidateTest, FactGoalsAreNotCheckable) {
   const ValidationResult v = validatePlan(p, validPlan());
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.action, -1);
-  EXPECT_NE(v.message.find("fact goal (door-open) cannot be checked: fact goals need the PDDL layer"),
+  // Without a PDDL domain there is nothing to check it against (docs/symbolic-actions.md).
+  EXPECT_NE(v.message.find("fact goal (door-open) needs a PDDL domain"),
             std::string::npos)
       << v.message;
 }

@@ -46,6 +46,26 @@ struct DistanceResult {
   BodyId a = -1, b = -1;
 };
 
+// The convex hull of a triangle mesh's vertices, and the volumes that say how convex it is.
+struct MeshHull {
+  TriangleMesh hull;            // outward triangles over the hull's vertices only
+  bool closed = false;          // the mesh (duplicate vertices merged) is a closed oriented surface
+  double mesh_volume_m3 = 0.0;  // enclosed by the mesh; 0 when it is not closed
+  double hull_volume_m3 = 0.0;
+  // Open meshes only (0 otherwise): the largest distance from the hull's surface to the mesh,
+  // sampled at each hull triangle's centroid and edge midpoints.
+  double max_gap_m = 0.0;
+};
+// Throws GeometryError for an empty mesh or one whose vertices are all on a plane.
+MeshHull convexHullOf(const TriangleMesh& mesh);
+
+// Robot link meshes (addRobot) that are closed and whose hull adds at most this fraction to their
+// volume, or open ones whose hull stays within kRobotHullMaxGap_m of them, are represented by
+// their hull (solid, convex): a conservative, slightly larger link. The criterion only decides
+// how conservative; a hull always contains the mesh.
+inline constexpr double kRobotHullVolumeExcess = 0.10;
+inline constexpr double kRobotHullMaxGap_m = 0.005;
+
 class CollisionScene {
  public:
   CollisionScene();
@@ -58,7 +78,8 @@ class CollisionScene {
   BodyId addBody(const std::string& name, BodyKind kind, std::vector<Geometry> geometries,
                  const Isometry3d& X_WB = Isometry3d::Identity());
   // Adds one RobotLink body per link that has collision geometry, named "name/link" (name
-  // defaults to the model's), placed at the model's neutral configuration.
+  // defaults to the model's), placed at the model's neutral configuration. Nearly convex link
+  // meshes become their convex hull (kRobotHullVolumeExcess).
   RobotId addRobot(const RobotModel& model, const std::string& name = "");
 
   int numBodies() const;

@@ -99,6 +99,13 @@ IkResult solveIk(const RobotModel& robot, const ToolFrame& tool, const Isometry3
 // The pose of the tool frame at q.
 Isometry3d toolPose(const RobotModel& robot, const ToolFrame& tool, const Eigen::VectorXd& q);
 
+// The grasp tool frame of an arm: the first link named "*_grasptarget" (the Panda's
+// panda_grasptarget), else the last link; identity offset.
+ToolFrame graspToolFrame(const RobotModel& robot);
+// The link that holds grasped objects: the tool link's parent (the hand), or the tool link
+// itself when it is the root.
+int handLinkOf(const RobotModel& robot);
+
 // The dofs that move `link`: those of the joints between the root and it (mimic joints count
 // for the dof they follow), planar base dofs included, in increasing order.
 std::vector<int> chainDofs(const RobotModel& robot, int link);

@@ -16,13 +16,23 @@
 // the segment (L_kj: its largest speed per unit of dof j). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of body k's clearance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
-// Only rows near the margin on the warm start enter the NLP (active_band_m); a candidate is checked
-// on every row and violated rows are added before Ipopt solves again.
-// The warm start is the planner's path, shortcut (segments certified at the margin) and densified
-// where its clearance is small. If Ipopt fails,
+// A row touching an end whose own clearance is below twice the margin keeps half of that end's
+// clearance instead (a row's bound is at most the clearance of its ends, so a row at an end
+// closer than the margin could never hold the margin; half of it can, with a short first or last
+// segment); every other row keeps the margin.
+// Only rows near their margin on the warm start enter the NLP (active_band_m); a candidate is
+// checked on every row and violated rows are added before Ipopt solves again.
+// The warm start is the planner's path, shortcut (segments certified at the margin) and densified:
+// segments at most max_segment long, halved where their bound is below what their row needs with
+// some room (never where halving cannot help: a piece's bound cannot exceed its ends'
+// clearance). When the shortcut path is one certified straight segment, that segment is the
+// exact optimum (evenly spaced points on it: no acceleration, least velocity term) and is
+// returned without Ipopt (status smoothed, 0 iterations). If Ipopt fails,
 // the path is shortcut instead (straight segments accepted only with the same certificate), or
 // the original is kept; the result says which and why. Every result is replayed for collision at
 // a fine resolution (replayPath) before it is returned as smoothed or shortcut.
+// Certification (shortcutting, certifiedClearance) halves a segment only where that can matter:
+// halving never lowers the bound, so any set of pieces is a valid certificate.
 //
 //   SceneClearance clearance(scene, robot, {{carried_body, hand_link}});
 //   SmoothingResult s = smoothPath(clearance, path, SmoothingOptions{}, deadline);
@@ -110,8 +120,9 @@ struct SmoothingOptions {
   Eigen::VectorXd dof_weights;
   // Clearance kept along the whole path (continuously, by the segment bound above).
   double margin_m = 0.003;
-  // Densification: segments at most this long in the W metric, and split further while the
-  // warm start's certified clearance is below the margin (at most max_splits halvings).
+  // Densification: segments at most this long in the W metric, and halved further while the
+  // warm start's certified clearance is below what the row needs with some room (see above; at
+  // most max_splits halvings).
   double max_segment = 0.3;
   int max_splits = 10;
   int max_waypoints = 400;
@@ -124,9 +135,13 @@ struct SmoothingOptions {
   // its direction on that segment and |dq| enters the clearance rows as s dq (one variable and
   // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
   double fix_direction_above = 0.005;
-  // Ipopt.
-  int max_iterations = 30;
-  double tolerance = 1e-3;  // Ipopt's tol (acceptable: 10x, 3 iterations)
+  // Ipopt (3.11, MUMPS; adaptive barrier with the probing oracle). 40: the narrow-passage test
+  // needs 31 with these options.
+  int max_iterations = 40;
+  // Ipopt's tol; it also stops at the first iterate within 10x of it (acceptable_tol, after 1
+  // iteration). The smoothing needs no tight optimality: 1e-2 gives the same length reductions
+  // on the tidy-up examples as 1e-3 with 3 acceptable iterations, in about 60 % of the iterations.
+  double tolerance = 1e-2;
   // Shortcut the input before densifying it (the warm start is then the shortcut path; a
   // certified straight line needs no Ipopt at all).
   bool shortcut_first = true;
@@ -149,8 +164,7 @@ struct SmoothingResult {
   std::string message;        // why Ipopt (and shortcutting) failed; empty when smoothed
   double length_before = 0.0;  // W-metric path length
   double length_after = 0.0;
-  // Certified lower bound of the clearance along the returned path (segment bound above over
-  // the path split so that no body point moves more than 1 cm per piece). Meters.
+  // Certified lower bound of the clearance along the returned path (certifiedClearance). Meters.
   double min_clearance_m = 0.0;
   int waypoints = 0;  // of the optimized (densified) path
   // Ipopt converged. When it did not but saw a feasible point that improves on the warm start,
@@ -167,14 +181,18 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& path, const 
                            Clock::time_point deadline = Clock::time_point::max());
 
 // Greedy deterministic shortcutting: from each waypoint, the farthest later waypoint reachable
-// by a straight segment whose certified clearance is at least margin_m.
+// by a straight segment whose certified clearance is at least margin_m (pieces halved until
+// their bound reaches margin_m, at most down to 1 cm of body point motion).
 Path shortcutPath(const ClearanceModel& model, const Path& path, double margin_m, Clock::time_point deadline);
 
 // Replays the path at `step` per dof (every state checked with collisionFree). Returns the
 // index of the first segment with a colliding state, or -1 when the whole path is free.
 int replayPath(const ClearanceModel& model, const Path& path, const Eigen::VectorXd& step);
 
-// Certified lower bound of the clearance along the path (see SmoothingResult::min_clearance_m).
+// Certified lower bound of the clearance along the path: the segment bound above over pieces of
+// the path, a piece halved until its bound is within min(c / 2, 5 mm) of the smallest clearance c
+// sampled so far or until no body point moves more than 1 cm along it (so the result is at most
+// about 5 mm below the true clearance, and never above it).
 double certifiedClearance(const ClearanceModel& model, const Path& path);
 
 // Makes the angle dofs `angles` (continuous joints, a planar base's theta) move along the shorter

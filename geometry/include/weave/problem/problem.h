@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "weave/geometry/grasps.h"
 #include "weave/geometry/pose.h"
 #include "weave/geometry/robot_model.h"
 #include "weave/geometry/shape.h"
@@ -51,6 +52,10 @@ struct Obstacle {
   std::string name;
   geometry::Shape shape;
   Isometry3d X_WO = Isometry3d::Identity();
+  // A PDDL fact such as "(door-open)": the obstacle is in the scene exactly while it is false
+  // (docs/symbolic-actions.md). Empty: always present.
+  std::string present_unless;
+  SourceLocation present_unless_where;
   SourceLocation where;
 };
 
@@ -86,6 +91,10 @@ struct GraspSet {
   std::vector<std::string> families;  // generated: "side" (4 side grasps), "top" (top grasps)
   int top_count = 4;                  // rotations about z for "top"
   std::vector<Isometry3d> explicit_X_OG;
+  // Templates with a free rotation axis (the benchmark format, docs/import.md): each gives
+  // template_count grasps, geometry::graspsFromTemplate(templates[i], template_count, ...).
+  std::vector<geometry::GraspTemplate> templates;
+  int template_count = 8;
   SourceLocation where;
 };
 
@@ -99,9 +108,21 @@ struct Object {
   GraspSet grasps;
   // Clutter is not carried to a goal: it may be pushed aside (move-aside) without a grasp.
   bool clutter = false;
+  // Stacking rule: the objects this one may stand on (names); unset = any object, empty = none
+  // (surfaces only). Hanoi's "never a larger disc on a smaller one" is written with it.
+  std::optional<std::vector<std::string>> may_stand_on;
+  SourceLocation may_stand_on_where;
   SourceLocation where;
   SourceLocation pose_where;
 };
+
+// May `top` stand on `below` (top.may_stand_on)?
+inline bool mayStandOn(const Object& top, const Object& below) {
+  if (!top.may_stand_on) return true;
+  for (const std::string& n : *top.may_stand_on)
+    if (n == below.name) return true;
+  return false;
+}
 
 enum class RobotKind { PlanarFootprint, Urdf };
 
@@ -156,6 +177,10 @@ struct Problem {
   std::vector<Goal> goals;
   std::string pddl_domain;  // resolved path, empty if none
   SourceLocation pddl_where;
+  // The PDDL facts true initially ("(key-position key_area)"), with where each was written
+  // (docs/symbolic-actions.md).
+  std::vector<std::string> init_facts;
+  std::vector<SourceLocation> init_where;
 
   const Object* findObject(const std::string& name) const;
   const Robot* findRobot(const std::string& name) const;

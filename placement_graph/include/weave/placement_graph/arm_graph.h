@@ -5,20 +5,26 @@
 // - spots: the objects' initial (x, y, yaw) at the bottom of their stacks, then a grid over
 //   every support region (a region `on` an obstacle, e.g. the table top), nearest to the
 //   region's middle first, skipping cells that overlap a spot already taken;
-// - placements of every object: (spot, level) for level 0 .. levels-1, stacked with identical
-//   footprints (all objects must have the same box for stacking); each rests rest_gap_m above
-//   what is below it (the surface or the object one level down). A placement at level k >= 1
-//   carries a SupportRequirement: some other object at (spot, k - 1). The initial placement is
-//   the (spot, level) the initial pose matches, with the initial pose itself;
+// - placements of every object: (spot, level) for level 0 .. levels-1, levels = one more than
+//   the tallest goal tower or initial stack (at most one per object; stacked objects share
+//   one height; footprints may differ, e.g. Hanoi discs); each rests rest_gap_m above what is
+//   below it (the surface or the object one level down). A cell where the object would
+//   penetrate a static body (an obstacle hovering over the table) is no placement. A placement
+//   at level k >= 1 carries a SupportRequirement: some other object at (spot, k - 1) that the
+//   object may stand on (Object::may_stand_on). The initial placement is the (spot, level) the
+//   initial pose matches, with the initial pose itself;
 // - goals: "in region": level 0 at spots over the region; "a on b": the "on" goals form chains
 //   whose bottom stands on level 0; a's goal placements are its placements at its chain level,
 //   and those placements are supported by b alone (a never stands on another object there);
-// - grasps: generateGrasps() with the object's families (top, side);
+// - grasps: generateGrasps() with the object's families (top, side), explicit grasps, and
+//   graspsFromTemplate() per grasp template (the benchmark format);
 // - accesses: (object, placement, grasp) with an IK solution for the tool frame
 //   (<robot>_grasptarget, or the last link) at X_WO * X_OG that is free of the static world and
 //   of self-collision; the solution is the robot configuration. Equal tool poses share one;
 // - conflicts: overlapping placements of different objects, and each configuration against
 //   every placement it collides with (FCL, the arm's links against the object's box).
+// - mobile base (a planar base, dofs 0-2): base stations per support region (base_stations.h);
+//   accesses are solved with the base locked at the stations near the spot (ArmConfig::station).
 // Every random choice (IK restarts) is seeded with options.seed; the deadline is checked between
 // IK calls, and a graph cut short says so (timed_out).
 //
@@ -36,6 +42,7 @@
 #include "weave/geometry/grasps.h"
 #include "weave/geometry/inverse_kinematics.h"
 #include "weave/geometry/planar_motion.h"
+#include "weave/placement_graph/base_stations.h"
 #include "weave/placement_graph/discrete_task.h"
 #include "weave/problem/problem.h"
 
@@ -48,14 +55,29 @@ struct ArmGraphOptions {
   // A placement's bottom is this far above its support: a carried object's start and end then
   // never touch what it stands on (within kRestTolerance_m, so it still rests there).
   double rest_gap_m = 0.002;
-  int max_levels = 4;           // stack levels (at most one per object)
+  int max_levels = 8;           // stack levels (at most one per object)
   int ik_attempts = 12;
+  // Mobile base (a URDF arm on a planar base, docs/arms.md "Mobile base"): the stations of every
+  // support region (chooseBaseStations), and per spot the nearest ones within station_reach_m
+  // of it, at most stations_per_spot, at which its accesses are solved.
+  // The arm reaches about 0.8 m: stations 0.3 m from a table's edge (not base_stations.h's 0.45).
+  BaseStationOptions stations = [] {
+    BaseStationOptions o;
+    o.standoff_m = 0.3;
+    o.spacing_m = 0.25;
+    return o;
+  }();
+  double station_reach_m = 1.0;
+  int stations_per_spot = 2;
 };
 
 struct ArmPlacement {
   Isometry3d X_WO = Isometry3d::Identity();
   std::string label;  // "initial", "spot 3 level 1"
   int spot = -1, level = 0;
+  // The straight lift out of (and descent into) this placement clears every static body over
+  // the object's footprint when at least this long (a rod through a disc); 0: nothing above.
+  double lift_m = 0;
 };
 
 struct ArmObjectGraph {
@@ -67,6 +89,7 @@ struct ArmObjectGraph {
 struct ArmConfig {
   Eigen::VectorXd q;  // full configuration, the model's dofNames() order
   std::string label;  // "start", "access block_a@p3 top_1"
+  int station = -1;   // mobile base: index into ArmGraph::stations (-1: the start, or a fixed base)
 };
 
 struct ArmGraph {
@@ -80,6 +103,10 @@ struct ArmGraph {
   std::string infeasible_reason;
   bool timed_out = false;
   int ik_calls = 0;
+  int levels = 1;             // stack levels per spot
+  int pruned_placements = 0;  // (spot, level) cells where the object would penetrate a static body
+  bool mobile = false;                 // the arm is on a planar base (dofs 0-2: x_m, y_m, theta_rad)
+  std::vector<Vector3d> stations;      // mobile base: base stations (x_m, y_m, theta_rad)
 
   std::string placementName(int object, int placement) const;
 };
@@ -88,11 +115,11 @@ struct ArmGraph {
 // planning and IK keep the arm and what it carries over the floor, as the validator requires.
 void addFloorEdges(geometry::CollisionScene& scene, const Problem& problem);
 
-// One fixed-base URDF robot: the problems buildArmGraph handles.
+// One URDF robot on a fixed or a planar base: the problems buildArmGraph handles.
 bool isArmProblem(const Problem& problem);
 
-// Throws UnsupportedProblem for what it does not handle (several robots, a planar base, fact
-// goals, stacking with different footprints).
+// Throws UnsupportedProblem for what it does not handle (several robots, fact goals, stacking
+// objects of different heights).
 ArmGraph buildArmGraph(const Problem& problem, const ArmGraphOptions& options,
                        geometry::Clock::time_point deadline = geometry::Clock::time_point::max());
 

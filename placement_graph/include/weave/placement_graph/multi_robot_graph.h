@@ -16,6 +16,13 @@
 //   const DiscreteTask& task = g.task;                 // robots, config_robot, handovers, ...
 //   geometry::PlanarMotionPlanner& p = *g.robots[r].planner;
 //   int body = g.configBody(r, c);                     // robot config_robot[c] standing at c
+//
+// Symbolic actions (PDDL actions bound to geometry, docs/symbolic-actions.md) come in as a
+// SymbolicLayer, built by the solver's binding (solver/symbolic_binding.h): the graph gives each
+// action the configurations of its robot inside its regions (those it has, else sampled ones) and
+// the placements inside the regions of its object-in preconditions; obstacles bound to a fluent
+// are not part of the static world but one body per planner (RobotGraph::conditional_body),
+// present in a motion query exactly while the fluent says so.
 #pragma once
 
 #include <map>
@@ -37,6 +44,30 @@ struct MultiRobotOptions {
   double carry_gap_m = 0.05;
 };
 
+// A PDDL action bound to geometry: the graph fills action.configs and
+// action.placed_preconditions from the regions.
+struct BoundSymbolicAction {
+  SymbolicAction action;  // name, fluent preconditions, add, del, cost
+  int robot = -1;         // problem robot whose base must be in every robot_regions (-1: none)
+  std::vector<int> robot_regions;             // problem region indices
+  std::vector<std::pair<int, int>> object_in;  // (problem object, region): the object in the region
+};
+
+// Problem obstacle `obstacle` is absent exactly while fluent absent_when.fluent has
+// absent_when.value ("present_unless: (door-open)": absent while (door-open) is true).
+struct ConditionalObstacle {
+  int obstacle = -1;
+  FluentValue absent_when;
+  bool presentIn(const std::vector<bool>& fluents) const { return fluents[absent_when.fluent] != absent_when.value; }
+};
+
+struct SymbolicLayer {
+  std::vector<Fluent> fluents;
+  std::vector<BoundSymbolicAction> actions;
+  std::vector<ConditionalObstacle> obstacles;
+  bool empty() const { return fluents.empty() && actions.empty() && obstacles.empty(); }
+};
+
 struct RobotGraph {
   int robot = -1;  // index into problem->robots
   std::unique_ptr<geometry::PlanarMotionPlanner> planner;
@@ -45,6 +76,7 @@ struct RobotGraph {
   std::vector<std::vector<int>> placement_body;    // [object][placement]: body in this planner
   std::vector<int> carried_body;                   // [object]
   std::map<int, int> config_body;                  // other robots' configurations -> body
+  std::vector<int> conditional_body;               // [k]: MultiRobotGraph::conditional[k] in this planner
 };
 
 struct HandoverInfo {
@@ -58,6 +90,10 @@ struct MultiRobotGraph {
   std::vector<ObjectGraph> objects;  // placements, symmetric (grasps and bodies: per robot)
   std::vector<RobotGraph> robots;
   std::vector<HandoverInfo> handovers;  // like task.handovers
+  std::vector<ConditionalObstacle> conditional;  // obstacles bound to fluents
+  // task.symbolic_actions[i] is SymbolicLayer::actions[symbolic_source[i]] (actions whose regions
+  // hold no configuration or placement are left out).
+  std::vector<int> symbolic_source;
   std::string infeasible_reason;
   bool timed_out = false;
 
@@ -69,9 +105,11 @@ struct MultiRobotGraph {
   int configBody(int r, int config);
 };
 
-// Throws UnsupportedProblem for URDF robots, clutter (pushes) and goal facts.
+// Throws UnsupportedProblem for URDF robots, clutter (pushes), robot-in goals, and fact goals
+// without a symbolic layer. `symbolic` may be null (no PDDL domain).
 MultiRobotGraph buildMultiRobotGraph(const Problem& problem, const PlacementGraphOptions& options,
                                      const MultiRobotOptions& multi = {},
-                                     geometry::Clock::time_point deadline = geometry::Clock::time_point::max());
+                                     geometry::Clock::time_point deadline = geometry::Clock::time_point::max(),
+                                     const SymbolicLayer* symbolic = nullptr);
 
 }  // namespace weave::placement_graph
