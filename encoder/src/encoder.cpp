@@ -5,7 +5,9 @@
 // c; exactly one per robot) and F[f][t] (fluent f). Step t (t = 1..k) goes from state t-1 to
 // state t: Mv[o][t], A[a][t] (pick access), B[b][t] (place access), H[h][t] (handover),
 // Pu[q][t], Go[c][t], S[s][c][t] (symbolic action s, its robot at c), Noop[t], with exactly one
-// of Mv / Pu / Go / S / Noop. T[c][t] ("a transit of step t ends at c"), the transfer-side
+// of Mv / Pu / Go / S / Noop (with parallel_robots: of S, Noop or Par[t], and Mv / Pu / Go at most
+// one per robot; Inv[r][o][t] and Pr[o][p][r][t] for the forall conditions, docs/encoding.md
+// "Parallel steps"). T[c][t] ("a transit of step t ends at c"), the transfer-side
 // literals of motion blocks and the handover literals of blocks are auxiliary, created when
 // first needed; they are only implied by the action literals (or defined exactly) and appear
 // negatively elsewhere, so they never cut a plan.
@@ -169,6 +171,12 @@ bool contains(const std::vector<int>& v, int x) {
   return false;
 }
 
+bool contains(const std::vector<Lit>& v, const Lit& x) {
+  for (const Lit& y : v)
+    if (y == x) return true;
+  return false;
+}
+
 }  // namespace
 
 struct Encoder::Impl {
@@ -190,6 +198,12 @@ struct Encoder::Impl {
     std::vector<Lit> act;           // [o], lazily: o is moved or pushed
     std::map<std::pair<int, int>, Lit> gives;   // (giver robot, taker robot), lazily
     std::map<std::pair<int, int>, Lit> handed;  // (object, taker robot), lazily
+    // Parallel steps only: acts[r] holds iff robot r makes an act; inv[(r, o)] iff r picks or
+    // places o (both defined exactly); present[(o, p, mover)] "o stands at p during some motion
+    // of the mover" (implied by its causes), lazily.
+    std::vector<Lit> acts;
+    std::map<std::pair<int, int>, Lit> inv;
+    std::map<std::array<int, 3>, Lit> present;
     bool costs_encoded = false;
     std::vector<Lit> cost_lits;  // with their scaled costs (all positive)
     std::vector<std::int64_t> cost_weights;
@@ -204,6 +218,15 @@ struct Encoder::Impl {
   // Go steps to non-goal configurations exist with detours (one robot, gated: docs/encoding.md)
   // and always with several robots, where a robot may have to get out of another's way.
   bool gated() const { return opt.detours && n_rob == 1; }
+  bool parallel() const { return opt.parallel_robots && n_rob > 1; }
+  // Parallel steps: the literal "robot r picks or places o in step t", or kNone if it cannot.
+  Lit involves(int t, int r, int o) const {
+    const auto& m = step(t).inv;
+    auto it = m.find({r, o});
+    return it == m.end() ? kNone : it->second;
+  }
+  Lit presentDuringMotion(int t, const Placed& p, int mover);
+  void encodeParallelStep(int t);
 
   void encodeUpTo(int k);
   void encodeState();
@@ -226,7 +249,7 @@ struct Encoder::Impl {
     if (!has(relax)) return {goal_lit};
     return {goal_lit, ~relax};
   }
-  DiscretePlan decode(int k, std::int64_t* scaled = nullptr) const;
+  DiscretePlan decode(int k, std::int64_t* scaled = nullptr, std::vector<int>* step_of = nullptr) const;
   int lowerBound() const;
   void encodeCosts(int t);
   void validateCosts() const;
@@ -405,7 +428,9 @@ int Encoder::Impl::lowerBound() const {
     for (const Fluent& f : task.fluents) unmet = unmet || (f.goal >= 0 && (f.goal == 1) != f.initial);
     if (unmet) return 1;
   }
-  return num_must_act + static_cast<int>(cycles.size());
+  const int acts = num_must_act + static_cast<int>(cycles.size());
+  // A parallel step holds at most one act per robot.
+  return parallel() ? (acts + n_rob - 1) / n_rob : acts;
 }
 
 void Encoder::Impl::encodeUpTo(int k) {
@@ -472,10 +497,12 @@ void Encoder::Impl::encodeStep() {
   std::vector<std::vector<Lit>> acts_of(n_rob);
 
   std::vector<Lit> actions;
+  std::vector<Lit> geometric;  // moves, pushes and Go: the acts a parallel step may combine
   for (int o = 0; o < n_obj; ++o) {
     if (!movable[o]) continue;
     st.move[o] = s.newBool(name("Mv", {{'o', o}, {'t', t}}));
     actions.push_back(st.move[o]);
+    geometric.push_back(st.move[o]);
     for (int a : accesses_of[o]) {
       const int r = robotOf(task.accesses[a].config);
       if (!place_for[a].empty() || !handovers_after[a].empty()) {
@@ -493,12 +520,14 @@ void Encoder::Impl::encodeStep() {
     if (!usable_push[q]) continue;
     st.push[q] = s.newBool(name("Pu", {{'q', static_cast<int>(q)}, {'t', t}}));
     actions.push_back(st.push[q]);
+    geometric.push_back(st.push[q]);
     acts_of[robotOf(task.pushes[q].config)].push_back(st.push[q]);
   }
   for (int c = 0; c < task.num_configs; ++c) {
     if (!opt.detours && !is_goal_config[c] && n_rob == 1) continue;
     st.go[c] = s.newBool(name("Go", {{'c', c}, {'t', t}}));
     actions.push_back(st.go[c]);
+    geometric.push_back(st.go[c]);
     acts_of[robotOf(c)].push_back(st.go[c]);
   }
   for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
@@ -529,7 +558,26 @@ void Encoder::Impl::encodeStep() {
     st.noop = s.newBool(name("Noop", {{'t', t}}));
     actions.push_back(st.noop);
   }
-  s.addExactlyOne(actions);
+  if (!parallel()) {
+    s.addExactlyOne(actions);
+  } else {
+    // Exactly one of: a symbolic action, the noop, or some geometric acts (Par), at most one per
+    // robot (encodeParallelStep).
+    std::vector<Lit> one;
+    for (const Lit& x : actions)
+      if (!contains(geometric, x)) one.push_back(x);
+    if (!geometric.empty()) {
+      const Lit par = s.newBool(name("Par", {{'t', t}}));
+      std::vector<Lit> def{~par};
+      for (const Lit& x : geometric) {
+        s.addClause({~x, par});
+        def.push_back(x);
+      }
+      s.addClause(def);
+      one.push_back(par);
+    }
+    s.addExactlyOne(one);
+  }
 
   // Move: pick at the current placement, place at another one with the same grasp by the same
   // robot, or hand the object over in between.
@@ -616,6 +664,9 @@ void Encoder::Impl::encodeStep() {
       def.insert(def.end(), acts_of[r].begin(), acts_of[r].end());
       s.addClause(def);
       for (int c : configs_of[r]) s.addClause({~prev.conf[c], cur.conf[c], acts});
+      if (parallel())
+        for (const Lit& x : acts_of[r]) s.addClause({~x, acts});
+      st.acts.push_back(acts);
     }
   }
   // Frame: an object stays unless this step moves or pushes it.
@@ -641,6 +692,7 @@ void Encoder::Impl::encodeStep() {
   }
   steps.push_back(std::move(st));
 
+  if (parallel()) encodeParallelStep(t);
   if (gated()) encodeDetourGate(t);
   for (const ConfigConflict& cc : config_conflicts) encodeTransitConflict(cc, t);
   for (const RobotConflict& rc : task.robot_conflicts) encodeRobotTransitConflict(rc, t);
@@ -770,9 +822,91 @@ Lit Encoder::Impl::handedTo(int t, int o, int taker) {
 
 // Appends to `clause` the literals of "p does not hold while robot `mover` moves in step t".
 void Encoder::Impl::holdsDuringMotion(std::vector<Lit>& clause, const Placed& p, int mover, int t) {
+  if (parallel()) {
+    clause.push_back(~presentDuringMotion(t, p, mover));
+    return;
+  }
   clause.push_back(~states[t - 1].loc[p.object][p.placement]);
   const Lit handed = handedTo(t, p.object, mover);
   if (has(handed)) clause.push_back(handed);
+}
+
+// Parallel steps: p holds during some motion of the mover if it held before the step (and the
+// object is not handed to the mover), or holds after it and the mover does not move the object
+// itself (another acting robot may have moved it first).
+Lit Encoder::Impl::presentDuringMotion(int t, const Placed& p, int mover) {
+  Step& st = step(t);
+  const std::array<int, 3> key{p.object, p.placement, mover};
+  if (auto it = st.present.find(key); it != st.present.end()) return it->second;
+  const Lit x = s.newBool(name("Pr", {{'o', p.object}, {'p', p.placement}, {'r', mover}, {'t', t}}));
+  std::vector<Lit> before{~states[t - 1].loc[p.object][p.placement], x};
+  const Lit handed = handedTo(t, p.object, mover);
+  if (has(handed)) before.push_back(handed);
+  s.addClause(before);
+  std::vector<Lit> after{~states[t].loc[p.object][p.placement], x};
+  const Lit own = involves(t, mover, p.object);
+  if (has(own)) after.push_back(own);
+  s.addClause(after);
+  step(t).present[key] = x;
+  return x;
+}
+
+// The forall-step conditions of a parallel step that do not depend on learned constraints (those
+// are in encodeTransitConflict, encodeRobotTransitConflict and encodeBlock).
+void Encoder::Impl::encodeParallelStep(int t) {
+  Step& st = step(t);
+  const State& prev = states[t - 1];
+  const State& cur = states[t];
+  const int n_obj = static_cast<int>(task.objects.size());
+  // inv[(r, o)], and at most one act per robot: one object it handles, one Go or one push.
+  std::vector<std::vector<Lit>> one_act(n_rob);
+  for (int o = 0; o < n_obj; ++o) {
+    std::vector<std::vector<Lit>> mine(n_rob);
+    for (int a : accesses_of[o]) {
+      const int r = robotOf(task.accesses[a].config);
+      if (has(st.pick[a])) mine[r].push_back(st.pick[a]);
+      if (has(st.place[a])) mine[r].push_back(st.place[a]);
+    }
+    for (int r = 0; r < n_rob; ++r) {
+      if (mine[r].empty()) continue;
+      const Lit x = s.newBool(name("Inv", {{'r', r}, {'o', o}, {'t', t}}));
+      std::vector<Lit> def{~x};
+      for (const Lit& l : mine[r]) {
+        s.addClause({~l, x});
+        def.push_back(l);
+      }
+      s.addClause(def);
+      st.inv[{r, o}] = x;
+      one_act[r].push_back(x);
+    }
+    std::vector<Lit> of_o;
+    if (has(st.move[o])) of_o.push_back(st.move[o]);
+    for (int q : pushes_of[o]) of_o.push_back(st.push[q]);
+    if (of_o.size() > 1) s.addAtMostOne(of_o);
+  }
+  for (int c = 0; c < task.num_configs; ++c)
+    if (has(st.go[c])) one_act[robotOf(c)].push_back(st.go[c]);
+  for (std::size_t q = 0; q < task.pushes.size(); ++q)
+    if (has(st.push[q])) one_act[robotOf(task.pushes[q].config)].push_back(st.push[q]);
+  for (int r = 0; r < n_rob; ++r)
+    if (one_act[r].size() > 1) s.addAtMostOne(one_act[r]);
+  // Every order of the acts passes through states mixing before and after: overlapping
+  // placements and supports must hold across them too.
+  for (const PlacementConflict& pc : task.placement_conflicts) {
+    if (pc.a.object == pc.b.object) continue;
+    s.addClause({~prev.loc[pc.a.object][pc.a.placement], ~cur.loc[pc.b.object][pc.b.placement]});
+    s.addClause({~cur.loc[pc.a.object][pc.a.placement], ~prev.loc[pc.b.object][pc.b.placement]});
+  }
+  for (const SupportRequirement& sr : task.supports) {
+    std::vector<Lit> stays{~prev.loc[sr.top.object][sr.top.placement]};
+    std::vector<Lit> was{~cur.loc[sr.top.object][sr.top.placement]};
+    for (const Placed& p : sr.supports) {
+      stays.push_back(cur.loc[p.object][p.placement]);
+      was.push_back(prev.loc[p.object][p.placement]);
+    }
+    s.addClause(stays);
+    s.addClause(was);
+  }
 }
 
 void Encoder::Impl::encodeStateConflict(const ConfigConflict& cc, int t) {
@@ -786,6 +920,17 @@ void Encoder::Impl::encodeTransitConflict(const ConfigConflict& cc, int t) {
   std::vector<Lit> c{~target(t, cc.config)};
   holdsDuringMotion(c, cc.placed, robotOf(cc.config), t);
   s.addClause(c);
+  if (!parallel()) return;
+  // The robot stands at its configuration before or after the step while another acting robot
+  // moves the object, in either order (unless the robot moves the object itself).
+  const State& prev = states[t - 1];
+  const State& cur = states[t];
+  const Lit own = involves(t, robotOf(cc.config), cc.placed.object);
+  for (const auto& [at, placed] : {std::pair{&prev, &cur}, std::pair{&cur, &prev}}) {
+    std::vector<Lit> cl{~at->conf[cc.config], ~placed->loc[cc.placed.object][cc.placed.placement]};
+    if (has(own)) cl.push_back(own);
+    s.addClause(cl);
+  }
 }
 
 // Nor with another robot where that one stands during the transit.
@@ -799,6 +944,20 @@ void Encoder::Impl::encodeRobotTransitConflict(const RobotConflict& rc, int t) {
       s.addClause({~target(t, mine), ~states[t].conf[other], ~g});
     }
   }
+  if (!parallel()) return;
+  // Both robots act (and not in one handover): each one's start and transit end against the
+  // other's configuration after the step (the other may have finished first).
+  const int ra = robotOf(rc.config_a), rb = robotOf(rc.config_b);
+  std::vector<Lit> base{~step(t).acts[ra], ~step(t).acts[rb]};
+  for (const Lit& g : {gives(t, ra, rb), gives(t, rb, ra)})
+    if (has(g)) base.push_back(g);
+  for (const auto& [mine, other] : {std::pair{rc.config_a, rc.config_b}, std::pair{rc.config_b, rc.config_a}})
+    for (const Lit& at : {target(t, mine), states[t - 1].conf[mine]}) {
+      std::vector<Lit> cl = base;
+      cl.push_back(~at);
+      cl.push_back(~states[t].conf[other]);
+      s.addClause(cl);
+    }
 }
 
 void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
@@ -825,6 +984,22 @@ void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
   for (int c : b.blocking_configs) {
     const Lit g = gives(t, robotOf(c), mover);
     std::vector<std::vector<Lit>> next;
+    if (parallel()) {
+      // The other robot may also have finished its act first, unless the mover hands it an
+      // object in this step (the taker moves after the giver).
+      const Lit g2 = gives(t, mover, robotOf(c));
+      for (std::vector<Lit> cl : clauses) {
+        std::vector<Lit> after = cl;
+        cl.push_back(~prev.conf[c]);
+        if (has(g)) cl.push_back(g);
+        after.push_back(~states[t].conf[c]);
+        if (has(g2)) after.push_back(g2);
+        next.push_back(std::move(cl));
+        next.push_back(std::move(after));
+      }
+      clauses = std::move(next);
+      continue;
+    }
     for (std::vector<Lit> cl : clauses) {
       if (!has(g)) {
         cl.push_back(~prev.conf[c]);
@@ -891,7 +1066,7 @@ void Encoder::Impl::encodeCountingBounds(int k, Lit g) {
       s.addClause(c);
     }
     const int bound = slack + must;
-    if (bound < k) {
+    if (bound < k && !parallel()) {
       std::vector<Lit> lits = acts;
       const std::vector<Lit> h = forcedByGoal(static_cast<std::size_t>(k - bound));
       lits.insert(lits.end(), h.begin(), h.end());
@@ -909,7 +1084,7 @@ void Encoder::Impl::encodeCountingBounds(int k, Lit g) {
     s.addAtMost(lits, k);
   }
   const int n_extra = static_cast<int>(all_extra.size());
-  if (slack < n_extra) {
+  if (slack < n_extra && !parallel()) {
     const std::vector<Lit> h = forcedByGoal(static_cast<std::size_t>(n_extra - slack));
     all_extra.insert(all_extra.end(), h.begin(), h.end());
     s.addAtMost(all_extra, n_extra);
@@ -956,7 +1131,7 @@ Lit Encoder::Impl::goal(int k) {
   return g;
 }
 
-DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
+DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled, std::vector<int>* step_of) const {
   DiscretePlan plan;
   std::int64_t scaled_sum = 0;
   // Every cost term is added twice: exactly to plan.cost, rounded to the scaled sum.
@@ -967,13 +1142,18 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
   std::vector<int> conf;  // [r]
   for (const RobotDomain& r : task.robots) conf.push_back(r.start_config);
   auto on = [&](const Lit& l) { return has(l) && s.value(l); };
+  // A parallel step may hold several acts (of different robots, so their costs do not depend on
+  // their order); they are listed in the order of their robots.
+  const bool par = parallel();
+  if (step_of) step_of->clear();
   for (int t = 1; t <= k; ++t) {
     const Step& st = step(t);
     if (on(st.noop)) continue;
-    DiscreteStep ds;
+    std::vector<std::pair<int, DiscreteStep>> acts;  // (robot, act)
     bool found = false;
-    for (std::size_t o = 0; o < st.move.size() && !found; ++o) {
+    for (std::size_t o = 0; o < st.move.size() && (par || !found); ++o) {
       if (!on(st.move[o])) continue;
+      DiscreteStep ds;
       ds.kind = DiscreteStep::Kind::Move;
       ds.object = static_cast<int>(o);
       for (int a : accesses_of[o]) {
@@ -1004,11 +1184,13 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
         add(b.cost);
         conf[r] = b.config;
       }
+      acts.emplace_back(r, ds);
       found = true;
     }
-    for (std::size_t q = 0; q < st.push.size() && !found; ++q) {
+    for (std::size_t q = 0; q < st.push.size() && (par || !found); ++q) {
       if (!on(st.push[q])) continue;
       const Push& p = task.pushes[q];
+      DiscreteStep ds;
       ds.kind = DiscreteStep::Kind::Push;
       ds.object = p.object;
       ds.push = static_cast<int>(q);
@@ -1016,21 +1198,25 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
       add(task.motionCost(c, p.config));
       add(p.cost);
       c = p.config;
+      acts.emplace_back(robotOf(p.config), ds);
       found = true;
     }
-    for (int c = 0; c < task.num_configs && !found; ++c) {
+    for (int c = 0; c < task.num_configs && (par || !found); ++c) {
       if (!on(st.go[c])) continue;
+      DiscreteStep ds;
       ds.kind = DiscreteStep::Kind::Go;
       ds.config = c;
       int& cr = conf[robotOf(c)];
       add(task.motionCost(cr, c));
       cr = c;
+      acts.emplace_back(robotOf(c), ds);
       found = true;
     }
     for (std::size_t a = 0; a < st.sym.size() && !found; ++a)
       for (std::size_t i = 0; i < st.sym[a].size() && !found; ++i) {
         if (!on(st.sym[a][i])) continue;
         const SymbolicAction& sa = task.symbolic_actions[a];
+        DiscreteStep ds;
         ds.kind = DiscreteStep::Kind::Symbolic;
         ds.symbolic = static_cast<int>(a);
         add(sa.cost);
@@ -1040,10 +1226,15 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled) const {
           add(task.motionCost(cr, ds.config));
           cr = ds.config;
         }
+        acts.emplace_back(0, ds);
         found = true;
       }
     if (!found) throw std::logic_error("Encoder: model has no action at step " + std::to_string(t));
-    plan.steps.push_back(ds);
+    std::stable_sort(acts.begin(), acts.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [r, ds] : acts) {
+      plan.steps.push_back(ds);
+      if (step_of) step_of->push_back(t);
+    }
   }
   if (scaled) *scaled = scaled_sum;
   return plan;
@@ -1227,7 +1418,7 @@ SolveOutcome Encoder::solveImpl(int horizon, const std::int64_t* scaled_bound,
   switch (r) {
     case SmtResult::Sat:
       out.status = SolveStatus::Sat;
-      out.plan = im.decode(horizon, &out.scaled_cost);
+      out.plan = im.decode(horizon, &out.scaled_cost, &out.step_of);
       break;
     case SmtResult::Unsat:
       out.status = SolveStatus::Unsat;

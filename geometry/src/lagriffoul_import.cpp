@@ -200,6 +200,9 @@ class Importer {
   LagriffoulImport run() {
     if (options_.grasps_per_template < 1 || options_.grasps_per_template > 360)
       throw ProblemError({x_.file(), 0, 0}, "grasps per template must be in 1..360");
+    if (!(options_.mount_height_m >= 0.0 && options_.mount_height_m <= kMaxMountHeight_m))
+      throw ProblemError({x_.file(), 0, 0}, "the mount height must be in 0.." + fmt(kMaxMountHeight_m) + " m, got " +
+                                                fmt(options_.mount_height_m));
     const XMLElement& root = x_.load();
     for (const XMLElement* e = root.FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string n = e->Name();
@@ -449,16 +452,26 @@ class Importer {
     rb.urdf_path = urdf.lexically_normal().string();
     Isometry3d X_mount = X_WBase;
     if (movebase) {
-      // The base drives in the plane: the URDF root is mounted at the basepose's height, the
-      // start base (x, y, yaw) is the basepose's.
+      // The base drives in the plane carrying the arm on a platform: the URDF root is mounted
+      // mount_height_m above the basepose, the start base (x, y, yaw) is the basepose's.
       if (!isUpright(X_WBase.linear()))
         x_.fail(bp, what + " has a mobile base (<movebase> true): its <basepose> must be upright (a rotation about z)");
       X_mount = Isometry3d::Identity();
-      X_mount.translation().z() = X_WBase.translation().z();
+      X_mount.translation().z() = X_WBase.translation().z() + options_.mount_height_m;
     }
     try {
-      rb.model = std::make_shared<geometry::RobotModel>(geometry::RobotModel::fromUrdfFile(
+      auto model = std::make_shared<geometry::RobotModel>(geometry::RobotModel::fromUrdfFile(
           rb.urdf_path, movebase ? geometry::BaseType::Planar : geometry::BaseType::Fixed, X_mount));
+      if (movebase && options_.mount_height_m > 0.0) {
+        // The platform stands on the floor up to the mount (the basepose is on the floor in the
+        // suite's scenes; a basepose below the floor is left to the initial-state check).
+        const double h = X_mount.translation().z();
+        if (!(h > 0.0))
+          x_.fail(bp, what + ": the mount (" + fmt(h) + " m) must be above the floor for the platform under the arm");
+        const double sx = kPandaPlatformSize_m[0] / 2.0, sy = kPandaPlatformSize_m[1] / 2.0;
+        model->setPlatform({{{-sx, -sy}, {sx, -sy}, {sx, sy}, {-sx, sy}}, h});
+      }
+      rb.model = model;
     } catch (const GeometryError& e) {
       throw ProblemError({x_.file(), 0, 0}, what + ": " + e.what());
     }

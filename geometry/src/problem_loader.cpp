@@ -465,8 +465,8 @@ class Loader {
 
   void readRobot(const YAML::Node& n, Problem& p) {
     const Reader& r = reader_;
-    r.checkKeys(n, "robot", {"name", "footprint", "height", "urdf", "base", "base_pose", "start", "hands", "reach", "carry_height",
-                 "max_velocity", "max_acceleration", "allowed_collisions"},
+    r.checkKeys(n, "robot", {"name", "footprint", "height", "urdf", "base", "base_pose", "platform", "start", "hands", "reach",
+                 "carry_height", "max_velocity", "max_acceleration", "allowed_collisions"},
                 {"name", "start"});
     Robot rb;
     rb.name = newName(n["name"], "robot");
@@ -475,7 +475,7 @@ class Loader {
     if (n["footprint"] && n["urdf"]) r.fail(n, what + ": give either footprint or urdf, not both");
     if (n["footprint"]) {
       rb.kind = RobotKind::PlanarFootprint;
-      for (const char* k : {"base", "base_pose"})
+      for (const char* k : {"base", "base_pose", "platform"})
         if (n[k]) r.fail(n[k], what + ": '" + k + "' is only for URDF robots (a footprint robot has a planar base)");
       const YAML::Node& f = n["footprint"];
       r.checkKeys(f, what + " footprint", {"radius", "polygon"});
@@ -501,11 +501,14 @@ class Loader {
         else if (b != "fixed") r.fail(n["base"], what + " base must be fixed or planar, got '" + b + "'");
       }
       const Isometry3d X = n["base_pose"] ? r.pose(n["base_pose"], what + " base_pose") : Isometry3d::Identity();
+      std::shared_ptr<geometry::RobotModel> model;
       try {
-        rb.model = std::make_shared<geometry::RobotModel>(geometry::RobotModel::fromUrdfFile(rb.urdf_path, base, X));
+        model = std::make_shared<geometry::RobotModel>(geometry::RobotModel::fromUrdfFile(rb.urdf_path, base, X));
       } catch (const GeometryError& e) {
         r.fail(n["urdf"], what + ": " + e.what());
       }
+      if (n["platform"]) readPlatform(n["platform"], base, X, *model, what);
+      rb.model = model;
     } else {
       r.fail(n, what + " needs a footprint (planar base) or a urdf");
     }
@@ -533,6 +536,50 @@ class Loader {
       rb.allowed_collisions.emplace_back(body[0], body[1]);
     });
     p.robots.push_back(std::move(rb));
+  }
+
+  // `platform: {size: [x, y] | polygon: [[x, y], ...], height: h}` under a planar base's arm; the
+  // height defaults to the mount height (base_pose z) and may not exceed it.
+  void readPlatform(const YAML::Node& f, geometry::BaseType base, const Isometry3d& X_mount,
+                    geometry::RobotModel& model, const std::string& what) const {
+    const Reader& r = reader_;
+    const std::string pwhat = what + " platform";
+    if (base != geometry::BaseType::Planar) r.fail(f, what + ": a platform is only for a planar base (base: planar)");
+    r.checkKeys(f, pwhat, {"size", "polygon", "height"});
+    geometry::Platform platform;
+    if (f["size"] && f["polygon"]) r.fail(f, pwhat + ": give either size or polygon, not both");
+    if (f["size"]) {
+      const Vector2d size = r.vec2(f["size"], pwhat + " size [x, y]");
+      if (!(size.x() > 0.0) || !(size.y() > 0.0)) r.fail(f["size"], pwhat + " size must be positive");
+      const Vector2d h = size / 2.0;
+      platform.polygon_m = {{-h.x(), -h.y()}, {h.x(), -h.y()}, {h.x(), h.y()}, {-h.x(), h.y()}};
+    } else if (f["polygon"]) {
+      platform.polygon_m = readPolygon(r, f["polygon"], pwhat + " polygon");
+    } else {
+      r.fail(f, pwhat + " needs a size [x, y] or a polygon");
+    }
+    const double mount_z_m = X_mount.translation().z();
+    auto meters = [](double v) {
+      std::ostringstream o;
+      o << v;
+      return o.str();
+    };
+    if (f["height"]) {
+      platform.height_m = r.positive(f["height"], pwhat + " height");
+      if (platform.height_m > mount_z_m + 1e-9)
+        r.fail(f["height"], pwhat + " height " + meters(platform.height_m) +
+                                " m is above the arm's mount height (base_pose z = " + meters(mount_z_m) + " m)");
+    } else {
+      if (!(mount_z_m > 0.0))
+        r.fail(f, pwhat + ": without a height the platform reaches the mount height (base_pose z), which is " +
+                      meters(mount_z_m) + " m; give base_pose z > 0 or a height");
+      platform.height_m = mount_z_m;
+    }
+    try {
+      model.setPlatform(platform);
+    } catch (const GeometryError& e) {
+      r.fail(f, pwhat + ": " + e.what());
+    }
   }
 
   // One positive number for every dof, or a list of one per dof.

@@ -155,6 +155,12 @@ std::string problemToYaml(const Problem& p, const std::string& yaml_dir) {
     o << "  - name: " << r.name << "\n    urdf: " << w.path(r.urdf_path) << "\n    base: " << (planar ? "planar" : "fixed")
       << "\n    base_pose: " << pose(r.model->basePose()) << "\n    hands: " << r.hands << "\n    reach: " << num(r.reach_m)
       << "\n    carry_height: " << num(r.carry_height_m) << "\n    start: " << list(r.q_start) << "\n";
+    if (const auto& pf = r.model->platform()) {
+      o << "    platform: {polygon: [";
+      for (std::size_t i = 0; i < pf->polygon_m.size(); ++i)
+        o << (i ? ", " : "") << list({pf->polygon_m[i].x(), pf->polygon_m[i].y()});
+      o << "], height: " << num(pf->height_m) << "}\n";
+    }
     if (r.max_velocity.size() > 0) o << "    max_velocity: " << list(r.max_velocity) << "\n";
     if (r.max_acceleration.size() > 0) o << "    max_acceleration: " << list(r.max_acceleration) << "\n";
     if (!r.allowed_collisions.empty()) {

@@ -466,6 +466,32 @@ RobotModel RobotModel::planarFootprint(const std::string& name, const Footprint&
   return robot;
 }
 
+void RobotModel::setPlatform(const Platform& platform) {
+  const std::string where = "robot '" + name_ + "' platform";
+  if (base_ != BaseType::Planar || footprint_ || links_.empty()) {
+    throw GeometryError(where + ": only a URDF robot on a planar base stands on a platform");
+  }
+  if (platform_) throw GeometryError(where + ": the robot has a platform already");
+  if (!(platform.height_m > 0.0) || !std::isfinite(platform.height_m)) {
+    throw GeometryError(where + ": height must be positive, got " + std::to_string(platform.height_m));
+  }
+  for (const Vector2d& v : platform.polygon_m) {
+    if (!v.allFinite()) throw GeometryError(where + ": the polygon has a non-finite vertex");
+  }
+  triangulatePolygon(platform.polygon_m);  // throws for fewer than 3 vertices or a degenerate one
+  if (!(std::abs(signedArea(platform.polygon_m)) > 1e-12)) {
+    throw GeometryError(where + ": the polygon has zero area");
+  }
+  // The prism stands on the floor in the planar base frame; the root link's frame is X_base_ in it.
+  Geometry g;
+  g.shape = Prism{platform.polygon_m, platform.height_m};
+  Isometry3d X_PlanarG = Isometry3d::Identity();
+  X_PlanarG.translation() = Vector3d(0.0, 0.0, platform.height_m / 2.0);
+  g.X_BG = X_base_.inverse() * X_PlanarG;
+  links_[0].collision.push_back(std::move(g));
+  platform_ = platform;
+}
+
 Eigen::VectorXd RobotModel::neutralConfiguration() const {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(numDofs());
   for (int k = 0; k < numDofs(); ++k) {

@@ -25,8 +25,6 @@ namespace {
 // Distances beyond this are capped (still a lower bound, still 1-Lipschitz): Ipopt needs finite
 // constraint values, and nothing this far matters.
 constexpr double kCap_m = 10.0;
-// Smooth upper bound of |x|: sqrt(x^2 + eps^2) >= |x|, so delta stays an upper bound.
-constexpr double kAbsEps = 1e-7;
 // certifiedClearance splits so that no body point moves more than this per piece.
 constexpr double kCertifyPiece_m = 0.01;
 // Ipopt's constraint violation tolerance; the margin is raised by it so that an accepted
@@ -34,8 +32,6 @@ constexpr double kCertifyPiece_m = 0.01;
 constexpr double kConstraintTol = 1e-6;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double smoothAbs(double x) { return std::sqrt(x * x + kAbsEps * kAbsEps); }
 
 // How far any point of a body on `link` (within radius_m of the link frame's origin, and within
 // planar_radius_m of a planar base's z axis) moves per unit of each dof, as a sum over the joints
@@ -92,12 +88,6 @@ Eigen::VectorXd weightsFor(const SmoothingOptions& o, int n) {
   return o.dof_weights;
 }
 
-double delta(const Eigen::VectorXd& L, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0.0;
-  for (Eigen::Index j = 0; j < L.size(); ++j) s += L[j] * smoothAbs(b[j] - a[j]);
-  return s;
-}
-
 Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& q, Eigen::MatrixXd* G) {
   Eigen::VectorXd d;
   m.distances(q, d, G);
@@ -109,17 +99,21 @@ Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& 
   return d;
 }
 
-// The segment bound for every body: min_k (d_k(a) + d_k(b) - delta_k) / 2.
+// The segment bound for every body: min_k (d_k(a) + d_k(b) - delta_k) / 2, with delta_k the
+// model's segmentMotionBound, or (per_dof) the per-dof sum the NLP's rows use.
 double segmentBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
-                    const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+                    const Eigen::VectorXd& a, const Eigen::VectorXd& b, bool per_dof = false) {
   double c = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < m.numBodies(); ++k) c = std::min(c, 0.5 * (da[k] + db[k] - delta(m.pointSpeedBound(k), a, b)));
+  for (int k = 0; k < m.numBodies(); ++k) {
+    const double delta = per_dof ? m.ClearanceModel::segmentMotionBound(k, a, b) : m.segmentMotionBound(k, a, b);
+    c = std::min(c, 0.5 * (da[k] + db[k] - delta));
+  }
   return c;
 }
 
 double maxDelta(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d = 0.0;
-  for (int k = 0; k < m.numBodies(); ++k) d = std::max(d, delta(m.pointSpeedBound(k), a, b));
+  for (int k = 0; k < m.numBodies(); ++k) d = std::max(d, m.segmentMotionBound(k, a, b));
   return d;
 }
 
@@ -180,11 +174,7 @@ std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path) {
   for (const Eigen::VectorXd& q : path) d.push_back(cappedDistances(m, q, nullptr));
   std::vector<double> out;
   for (std::size_t i = 0; i + 1 < path.size(); ++i)
-    for (int k = 0; k < K; ++k) {
-      const Eigen::VectorXd& L = m.pointSpeedBound(k);
-      const double dl = (L.array() * (path[i + 1] - path[i]).array().abs()).sum();
-      out.push_back(0.5 * (d[i][k] + d[i + 1][k] - dl));
-    }
+    for (int k = 0; k < K; ++k) out.push_back(0.5 * (d[i][k] + d[i + 1][k] - m.segmentMotionBound(k, path[i], path[i + 1])));
   return out;
 }
 
@@ -206,6 +196,9 @@ std::vector<double> rowMargins(const Eigen::VectorXd& d_start, const Eigen::Vect
 
 // Solves with the active set grown by violated rows at most this often.
 constexpr int kMaxRounds = 4;
+// Stall test (SmoothingOptions::stall_iterations): the constraint violation's minimum over the
+// last this many iterations against its minimum before them.
+constexpr int kStallWindow = 10;
 
 // ---- the NLP ----
 //
@@ -236,7 +229,8 @@ class SmoothingNlp : public Ipopt::TNLP {
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
                const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
-        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active) {
+        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active),
+        stall_after_(o.stall_iterations) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
       cv_.push_back(o.velocity_weight * M * W[j] * W[j]);
@@ -354,7 +348,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
       g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
       // The certificate itself, with |dq| for the slack: what decides feasibility below.
-      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(L, i)) - row_margin_[i * K_ + k]);
+      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(k, i)) - row_margin_[i * K_ + k]);
     }
     for (const Move& mv : moves_) {
       const double dq = q_[mv.i + 1][mv.j] - q_[mv.i][mv.j];
@@ -440,10 +434,26 @@ class SmoothingNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index, Ipopt::Number, Ipopt::Number inf_pr, Ipopt::Number,
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    return Clock::now() < deadline_;
+    if (Clock::now() >= deadline_) return false;
+    // A solve that has seen no feasible point and whose constraint violation has not halved
+    // over the last kStallWindow iterations rarely finds one later (tidy-up examples: such
+    // solves ran all iterations without one); stop it, the caller shortcuts instead.
+    if (mode == Ipopt::RegularMode && stall_after_ > 0) {
+      inf_pr_.push_back(inf_pr);
+      const int it = static_cast<int>(inf_pr_.size()) - 1;
+      if (best_.empty() && it >= stall_after_ && it >= kStallWindow) {
+        const double before = *std::min_element(inf_pr_.begin(), inf_pr_.end() - kStallWindow);
+        const double recent = *std::min_element(inf_pr_.end() - kStallWindow, inf_pr_.end());
+        if (recent > 0.5 * before) {
+          stalled_ = true;
+          return false;
+        }
+      }
+    }
+    return true;
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const Ipopt::Number* x, const Ipopt::Number*,
@@ -459,6 +469,9 @@ class SmoothingNlp : public Ipopt::TNLP {
   // The feasible point (certificate >= margin on every row) with the lowest objective seen; empty if none.
   const Path& bestFeasible() const { return best_; }
   const std::string& error() const { return error_; }
+  // Stopped early: no feasible point seen and no progress in the constraint violation.
+  bool stalled() const { return stalled_; }
+  int iterationsSeen() const { return static_cast<int>(inf_pr_.size()) - 1; }
 
  private:
   static double sq(double x) { return x * x; }
@@ -471,11 +484,8 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
   bool interior(int i) const { return i > 0 && i < N_ - 1; }
 
-  double trueDelta(const Eigen::VectorXd& L, int i) const {
-    double s = 0.0;
-    for (int j = 0; j < n_; ++j) s += L[j] * std::abs(q_[i + 1][j] - q_[i][j]);
-    return s;
-  }
+  // The certificate's motion bound of body k on segment i (at most the rows' per-dof sum).
+  double trueDelta(int k, int i) const { return m_.segmentMotionBound(k, q_[i], q_[i + 1]); }
 
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
   // point (>= 0: feasible); D_ is current
@@ -486,7 +496,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     double worst = std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < N_; ++i)
       for (int k = 0; k < K_; ++k)
-        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(m_.pointSpeedBound(k), i)) - row_margin_[i * K_ + k]);
+        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(k, i)) - row_margin_[i * K_ + k]);
     return worst;
   }
 
@@ -561,6 +571,9 @@ class SmoothingNlp : public Ipopt::TNLP {
   bool evaluated_ = false;
   Ipopt::SolverReturn status_ = Ipopt::UNASSIGNED;
   Path solution_, best_;
+  int stall_after_ = 0;          // options.stall_iterations
+  std::vector<double> inf_pr_;   // Ipopt's constraint violation per iteration (regular mode)
+  bool stalled_ = false;
   double best_f_ = std::numeric_limits<double>::infinity();
   std::string error_;
 };
@@ -611,7 +624,8 @@ Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& 
     if (last) row = std::min(row, end_margin);
     const double ends = std::min(minOf(l.d), minOf(r.d));
     if (!(ends > row)) return false;
-    return segmentBound(m, l.d, r.d, l.q, r.q) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
+    // The NLP's rows use the per-dof sum: the warm start is densified for them.
+    return segmentBound(m, l.d, r.d, l.q, r.q, true) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
   };
   Node left = nodes.front();
   // Depth-first halving of each segment, left to right.
@@ -647,13 +661,29 @@ const char* toString(SmoothingStatus s) {
   return "";
 }
 
+double ClearanceModel::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  return (pointSpeedBound(body).array() * (b - a).array().abs()).sum();
+}
+
 // ---- SceneClearance ----
+
+double SceneClearance::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  const Eigen::VectorXd& L = bodies_[body].L;
+  if (!planar_) return (L.array() * (b - a).array().abs()).sum();
+  // speedBound adds exactly 1 to L_0 and L_1 for the base's translation; anything above 1 is
+  // another contribution and keeps its per-dof term.
+  const double dx = b[0] - a[0], dy = b[1] - a[1];
+  double s = std::hypot(dx, dy) + (L[0] - 1.0) * std::abs(dx) + (L[1] - 1.0) * std::abs(dy);
+  for (Eigen::Index j = 2; j < L.size(); ++j) s += L[j] * std::abs(b[j] - a[j]);
+  return s;
+}
 
 SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector<std::pair<BodyId, int>> attached)
     : scene_(scene), robot_(robot), model_(scene.robotModel(robot)) {
   // Radii from world AABBs, tightest with a planar base turned to theta = 0 (restored below).
   const Eigen::VectorXd q0 = scene.robotConfiguration(robot);
   const bool planar = model_.baseType() == BaseType::Planar;
+  planar_ = planar;
   Eigen::VectorXd q = q0;
   if (planar) q[2] = 0.0;
   scene.setRobotConfiguration(robot, q);
@@ -932,7 +962,10 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     why.clear();
     const Path* candidate = r.converged ? &nlp->solution() : nullptr;
     if (!r.converged) {
-      why = std::string("Ipopt: ") + describe(nlp->status());
+      why = nlp->stalled() ? "Ipopt: no feasible iterate after " + std::to_string(nlp->iterationsSeen()) +
+                                 " iterations and the constraint violation did not halve in the last " +
+                                 std::to_string(kStallWindow) + "; stopped early"
+                           : std::string("Ipopt: ") + describe(nlp->status());
       if (!nlp->error().empty()) why += " (" + nlp->error() + ")";
       // Not converged, but a feasible point better than the warm start was seen (on every row): use it.
       if (!nlp->bestFeasible().empty()) candidate = &nlp->bestFeasible();

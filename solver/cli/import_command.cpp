@@ -28,6 +28,7 @@ LagriffoulImportOptions importOptions(const ImportCommandOptions& o) {
   io.robot = o.robot;
   io.domain_file = o.domain;
   io.grasps_per_template = o.grasps_per_template;
+  io.mount_height_m = o.mount_height_m;
   io.strict = o.strict;
   return io;
 }

@@ -15,6 +15,7 @@ struct ImportCommandOptions {
   std::string robot;         // --robot NAME
   std::string domain;        // --domain FILE; default: "<domain name>.pddl" next to the problem
   int grasps_per_template = 8;
+  double mount_height_m = 0.45;  // --mount-height: a mobile base's arm above its basepose (kDefaultMountHeight_m)
   bool strict = false;
   int verbosity = 1;
 };

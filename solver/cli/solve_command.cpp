@@ -69,12 +69,18 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
     err << e.what() << "\n";
     return kBadInput;
   }
+  if (options.parallel && problem.robots.size() < 2) {
+    err << options.problem_file << ": --parallel needs --pddl or a problem with several robots (this one has "
+        << problem.robots.size() << ")\n";
+    return kBadInput;
+  }
   SolverOptions so;
   so.seed = options.seed;
   so.time_limit_s = options.time_limit_s;
   so.max_horizon = options.max_horizon;
   so.smooth = !options.no_smooth;
   so.improve_cost = options.improve;
+  so.encoder.parallel_robots = options.parallel;
   if (options.verbosity >= 2) so.log = [&err](const std::string& line) { err << "weave: " << line << "\n"; };
   SolveResult result;
   try {

@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
     cmd->add_option("--grasps-per-template", scene.grasps_per_template, "With an XML scene: grasps about each template's free axis")
         ->check(CLI::Range(1, 360))
         ->capture_default_str();
+    cmd->add_option("--mount-height", scene.mount_height_m,
+                    "With an XML scene: a mobile base's arm this high (m) on its platform, 0 = on the floor")
+        ->check(CLI::Range(0.0, 1.5))
+        ->capture_default_str();
     cmd->add_flag("--strict", scene.strict, "With an XML scene: warnings (ignored input) are errors");
   };
   CLI::App* import_cmd = app.add_subcommand("import", "Convert a benchmark XML scene and its PDDL problem to a problem file");
@@ -41,6 +45,9 @@ int main(int argc, char** argv) {
   import_cmd->add_option("--domain", scene.domain, "The PDDL domain (default: <domain name>.pddl next to the problem)");
   import_cmd->add_option("--grasps-per-template", scene.grasps_per_template, "Grasps about each template's free axis")
       ->check(CLI::Range(1, 360))
+      ->capture_default_str();
+  import_cmd->add_option("--mount-height", scene.mount_height_m, "A mobile base's arm this high (m) on its platform, 0 = on the floor")
+      ->check(CLI::Range(0.0, 1.5))
       ->capture_default_str();
   import_cmd->add_flag("--strict", scene.strict, "Warnings (ignored input) are errors");
 
@@ -71,8 +78,9 @@ int main(int argc, char** argv) {
                                                 "Plan a classical PDDL problem: this is the domain, the problem file the PDDL problem");
   solve_cmd->add_option("--dump-smt2", pddl.dump_smt2, "With --pddl: write the formula of the last horizon as SMT-LIB2")
       ->needs(pddl_opt);
-  solve_cmd->add_flag("--parallel", pddl.parallel, "With --pddl: forall-step encoding (fewest parallel steps)")
-      ->needs(pddl_opt);
+  solve_cmd->add_flag("--parallel", pddl.parallel,
+                      "Forall steps: with --pddl, the fewest parallel steps; with several robots, robots that do "
+                      "not interfere act in one step (an error with one robot)");
   sceneOptions(solve_cmd);
 
   ValidateCommandOptions validate;
@@ -102,6 +110,7 @@ int main(int argc, char** argv) {
       solve.verbosity = verbosity;
       if (!pddl.domain_file.empty()) return runPddlSolve(solve, pddl, std::cout, std::cerr);
       if (const int rc = imported.prepare(solve.problem_file, scene, std::cerr); rc != kOk) return rc;
+      solve.parallel = pddl.parallel;
       return runSolve(solve, std::cout, std::cerr);
     }
     if (*validate_cmd) {

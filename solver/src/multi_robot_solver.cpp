@@ -196,11 +196,14 @@ struct Refined {
 // Replays a discrete plan (the semantics of placement_graph/discrete_task.h): during a step only
 // the acting robot(s) move; in a handover the giver picks and carries to its handover
 // configuration, the taker comes to its own, takes the object and carries it to the place access.
+// The acts of one parallel step (the same step_of entry, docs/encoding.md "Parallel steps") are
+// replayed in the plan's order, each motion among the other acts' robots and objects in both
+// their before and after states, so that any order of them is valid.
 class MultiRefiner {
  public:
   MultiRefiner(MultiRobotGraph& g, MultiOracle& oracle, PlanStatistics& stats) : g_(g), oracle_(oracle), stats_(stats) {}
 
-  Refined refine(const encoder::DiscretePlan& plan, Clock::time_point deadline) {
+  Refined refine(const encoder::DiscretePlan& plan, const std::vector<int>& step_of, Clock::time_point deadline) {
     Refined out;
     const encoder::DiscreteTask& t = g_.task;
     std::vector<int> loc, conf;
@@ -208,7 +211,14 @@ class MultiRefiner {
     for (const auto& r : t.robots) conf.push_back(r.start_config);
     fluents_.clear();
     for (const auto& f : t.fluents) fluents_.push_back(f.initial);
-    for (const DiscreteStep& step : plan.steps) {
+    if (step_of.size() != plan.steps.size()) throw std::logic_error("MultiRefiner: step_of does not match the plan");
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      const DiscreteStep& step = plan.steps[i];
+      if (i == 0 || step_of[i] != step_of[i - 1]) step_conf_ = conf;
+      extra_present_.clear();
+      extra_others_.clear();
+      for (std::size_t j = 0; j < plan.steps.size(); ++j)
+        if (j != i && step_of[j] == step_of[i]) addBothStates(plan.steps[j]);
       if (step.kind == DiscreteStep::Kind::Move) {
         const encoder::Access& a = t.accesses[step.pick_access];
         const encoder::Access& b = t.accesses[step.place_access];
@@ -250,6 +260,31 @@ class MultiRefiner {
   }
 
  private:
+  // The robots and object of another act of the same parallel step, before and after it.
+  void addBothStates(const DiscreteStep& other) {
+    const encoder::DiscreteTask& t = g_.task;
+    auto robotAt = [&](int r, int after) {
+      extra_others_.push_back(step_conf_[r]);
+      extra_others_.push_back(after);
+    };
+    if (other.kind == DiscreteStep::Kind::Go) {
+      robotAt(g_.robotOf(other.config), other.config);
+      return;
+    }
+    if (other.kind != DiscreteStep::Kind::Move) return;  // symbolic actions are alone in their step
+    const encoder::Access& a = t.accesses[other.pick_access];
+    const encoder::Access& b = t.accesses[other.place_access];
+    extra_present_.push_back({a.object, a.placement});
+    extra_present_.push_back({b.object, b.placement});
+    if (other.handover < 0) {
+      robotAt(g_.robotOf(a.config), b.config);
+    } else {
+      const encoder::Handover& h = t.handovers[other.handover];
+      robotAt(g_.robotOf(a.config), h.giver_config);
+      robotAt(g_.robotOf(h.taker_config), b.config);
+    }
+  }
+
   // `object` is in a hand (carried with `grasp`, or held out by the giver at handover `held`).
   void motion(int from, int to, const std::vector<int>& loc, const std::vector<int>& conf, int object, int grasp, int held,
               Clock::time_point deadline, Refined& out) {
@@ -269,7 +304,19 @@ class MultiRefiner {
     const int r = g_.robotOf(from);
     for (std::size_t k = 0; k < conf.size(); ++k)
       if (static_cast<int>(k) != r) q.others.push_back(conf[k]);
+    if (!extra_present_.empty() || !extra_others_.empty()) {
+      // A parallel step: the other acts' objects and robots in both states (never this act's own).
+      for (const Placed& p : extra_present_)
+        if (p.object != object) q.present.push_back(p);
+      for (int c : extra_others_)
+        if (g_.robotOf(c) != r) q.others.push_back(c);
+      std::sort(q.present.begin(), q.present.end());
+      q.present.erase(std::unique(q.present.begin(), q.present.end()), q.present.end());
+      q.others.erase(std::remove_if(q.others.begin(), q.others.end(), [&](int c) { return g_.robotOf(c) == r; }),
+                     q.others.end());
+    }
     std::sort(q.others.begin(), q.others.end());
+    q.others.erase(std::unique(q.others.begin(), q.others.end()), q.others.end());
     for (std::size_t k = 0; k < g_.conditional.size(); ++k)
       if (g_.conditional[k].presentIn(fluents_)) q.conditional.push_back(static_cast<int>(k));
     auto it = cache_.find(q.key());
@@ -300,6 +347,11 @@ class MultiRefiner {
   PlanStatistics& stats_;
   std::map<decltype(Query{}.key()), Answer> cache_;
   std::vector<bool> fluents_;  // during refine: the fluents in the state before the current step
+  // During refine, parallel steps: the configurations at the start of the current step, and the
+  // other acts' objects (old and new placements) and robots (before and after configurations).
+  std::vector<int> step_conf_;
+  std::vector<Placed> extra_present_;
+  std::vector<int> extra_others_;
 };
 
 PlanAction motionAction(ActionType type, int step, const std::string& robot, const std::vector<Eigen::Vector3d>& path,
@@ -313,7 +365,9 @@ PlanAction motionAction(ActionType type, int step, const std::string& robot, con
   return a;
 }
 
+// Each action's `step` is its encoded step (step_of): the acts of a parallel step share it.
 std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::DiscretePlan& plan,
+                                  const std::vector<int>& step_of,
                                   const std::vector<std::vector<Eigen::Vector3d>>& paths) {
   const encoder::DiscreteTask& t = g.task;
   const Problem& p = *g.problem;
@@ -325,8 +379,9 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
   std::size_t path = 0;
   int step_no = 0;
   auto name = [&](int config) -> const std::string& { return p.robots[g.robotOf(config)].name; };
-  for (const DiscreteStep& step : plan.steps) {
-    ++step_no;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const DiscreteStep& step = plan.steps[i];
+    step_no = step_of[i];
     if (step.kind == DiscreteStep::Kind::Go) {
       const int r = g.robotOf(step.config);
       actions.push_back(motionAction(ActionType::Transit, step_no, name(step.config), paths[path++], g.configs[conf[r]].q));
@@ -491,7 +546,7 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
       continue;
     }
     ++stats.candidates;
-    Refined ref = refiner.refine(outcome.plan, deadline);
+    Refined ref = refiner.refine(outcome.plan, outcome.step_of, deadline);
     if (ref.timed_out) return finish(SolveStatus::TimeLimit, "time limit reached while refining a candidate");
     const int learned = static_cast<int>(ref.blocks.size() + ref.conflicts.size());
     stats.learned_per_candidate.push_back(learned);
@@ -516,7 +571,7 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
             graph.task.objects[c.placed.object].name + "@p" + std::to_string(c.placed.placement));
     }
     if (learned == 0) {
-      plan.actions = actionsOf(graph, outcome.plan, ref.paths);
+      plan.actions = actionsOf(graph, outcome.plan, outcome.step_of, ref.paths);
       const ValidationResult v = smoothAndTimePlan(problem, plan, options, deadline);
       for (const PlanAction& a : plan.actions) plan.cost += a.cost;
       if (!v.ok) throw std::logic_error("the solver's multi-robot plan failed validation: " + v.message);

@@ -39,3 +39,17 @@ add_test(NAME cli.solve.lagriffoul_clutter_pb1
                  $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_1.xml
                  ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_pb1.pddl)
 set_tests_properties(cli.solve.lagriffoul_clutter_pb1 PROPERTIES TIMEOUT 400)
+# clutter_2 with problem 2 (bs1 off table1, gs1 0.35 m deep in it, to table3 and table4): solved
+# only with the Panda on its 0.45 m platform (docs/import.md "The robot"); validated likewise.
+add_test(NAME cli.solve.lagriffoul_clutter_pb2
+         COMMAND sh -c "d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \"$0\" solve \"$1\" --problem \"$2\" --robot panda --seed 1 --time-limit 240 --max-horizon 3 --no-smooth -o \"$d/plan.json\" > \"$d/out\" && grep -q '^plan found' \"$d/out\" && \"$0\" validate \"$1\" --problem \"$2\" --robot panda \"$d/plan.json\" | grep -q '^valid'"
+                 $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_2.xml
+                 ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_pb2.pddl)
+set_tests_properties(cli.solve.lagriffoul_clutter_pb2 PROPERTIES TIMEOUT 400)
+# The platform is what makes it solvable: with the arm on the floor (--mount-height 0) gs1 is out
+# of reach, "no plan" (exit code 1).
+add_test(NAME cli.solve.lagriffoul_clutter_pb2_floor_mounted
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 1 $<TARGET_FILE:weave> solve
+                 ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_2.xml --problem ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_pb2.pddl
+                 --robot panda --mount-height 0 --seed 1 --time-limit 120 --max-horizon 3 --no-smooth)
+set_tests_properties(cli.solve.lagriffoul_clutter_pb2_floor_mounted PROPERTIES TIMEOUT 200)

@@ -25,3 +25,11 @@ foreach(example problem2 problem2_door problem2_handover)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
                    ${PROJECT_SOURCE_DIR}/examples/forklift/${example}.yaml 0)
 endforeach()
+# Parallel steps of several robots (docs/encoding.md "Parallel steps").
+weave_add_test(parallel_steps_tests
+  SOURCES solver/parallel_steps_test.cpp
+  DEPS weave_solver)
+# weave solve --parallel: the two-robot tidy-up in 2 parallel steps (4 sequentially), validated.
+add_test(NAME cli.solve.parallel.two_robots
+         COMMAND sh -c "dir=$(mktemp -d) && \"$0\" solve \"$1\" --parallel --seed 1 --time-limit 120 -o \"$dir/plan.json\" > \"$dir/out\" && grep -q '^plan found: .* in 2 steps' \"$dir/out\" && \"$0\" validate \"$1\" \"$dir/plan.json\" | grep -q '^valid'; rc=$?; rm -rf \"$dir\"; exit $rc"
+                 $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/tidyup/two_robots.yaml)

@@ -12,6 +12,17 @@ foreach(n 1 2)
            COMMAND ${lagriffoul_data}/expect_import.sh $<TARGET_FILE:weave> ${lagriffoul_examples}/clutter_${n}.xml
                    ${lagriffoul_examples}/clutter_pb${n}.pddl --robot panda)
 endforeach()
+# --mount-height: the mobile Panda's root that high, on a platform reaching up to it; written and
+# loaded back (expect_import.sh), and 0 leaves the arm on the floor without a platform.
+add_test(NAME cli.import.mount_height
+         COMMAND ${lagriffoul_data}/expect_import.sh $<TARGET_FILE:weave> ${lagriffoul_examples}/clutter_1.xml
+                 ${lagriffoul_examples}/clutter_pb1.pddl --robot panda --mount-height 0.6)
+add_test(NAME cli.import.mount_height_written
+         COMMAND sh -c "d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \"$0\" import \"$1\" \"$2\" --robot panda --mount-height 0.6 -o \"$d/a.yaml\" > /dev/null && grep -q 'base_pose: \\[0, 0, 0.6,' \"$d/a.yaml\" && grep -q 'platform: {polygon: \\[\\[-0.2, -0.2\\], \\[0.2, -0.2\\], \\[0.2, 0.2\\], \\[-0.2, 0.2\\]\\], height: 0.6}' \"$d/a.yaml\" && \"$0\" import \"$1\" \"$2\" --robot panda --mount-height 0 -o \"$d/b.yaml\" > /dev/null && grep -q 'base_pose: \\[0, 0, 0,' \"$d/b.yaml\" && ! grep -q platform \"$d/b.yaml\""
+                 $<TARGET_FILE:weave> ${lagriffoul_examples}/clutter_1.xml ${lagriffoul_examples}/clutter_pb1.pddl)
+add_test(NAME cli.import.mount_height_out_of_range
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 $<TARGET_FILE:weave> import
+                 ${lagriffoul_examples}/clutter_1.xml ${lagriffoul_examples}/clutter_pb1.pddl --robot panda --mount-height 2 -o /dev/null)
 add_test(NAME cli.import.small_fixed_base
          COMMAND ${lagriffoul_data}/expect_import.sh $<TARGET_FILE:weave> ${lagriffoul_data}/small_scene.xml
                  ${lagriffoul_data}/small_problem.pddl --robot panda --grasps-per-template 4)

@@ -278,6 +278,101 @@ class Simulator {
     return -1;
   }
 
+  // Forall-step semantics (EncoderOptions::parallel_robots): the robots an act uses.
+  std::vector<int> robotsOf(const DiscreteStep& st) const {
+    switch (st.kind) {
+      case Kind::Move: {
+        std::vector<int> r{robot(t_.accesses[st.pick_access].config)};
+        if (st.handover >= 0) r.push_back(robot(t_.handovers[st.handover].taker_config));
+        return r;
+      }
+      case Kind::Push: return {robot(t_.pushes[st.push].config)};
+      case Kind::Go: return {robot(st.config)};
+      case Kind::Symbolic: return st.config >= 0 ? std::vector<int>{robot(st.config)} : std::vector<int>{};
+    }
+    return {};
+  }
+
+  // The acts of one parallel step: of different robots and objects, no symbolic action among
+  // several, and every order of them valid, all ending in the same state.
+  std::optional<State> applyAll(const State& s, const std::vector<DiscreteStep>& acts, double& cost,
+                                std::string& why) const {
+    if (acts.size() > 1) {
+      std::set<int> robots, objects;
+      std::size_t n_robots = 0;
+      for (const DiscreteStep& st : acts) {
+        if (st.kind == Kind::Symbolic) return fail(why, "a symbolic action among several acts");
+        for (int r : robotsOf(st)) robots.insert(r), ++n_robots;
+        if (st.kind != Kind::Go && !objects.insert(st.object).second) return fail(why, "an object acts twice");
+      }
+      if (robots.size() != n_robots) return fail(why, "a robot acts twice");
+    }
+    std::vector<std::size_t> order(acts.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::optional<State> end;
+    double first_cost = -1;
+    do {
+      State x = s;
+      double c = 0;
+      for (std::size_t i : order) {
+        const std::optional<State> n = apply(x, acts[i], c, why);
+        if (!n) return std::nullopt;
+        x = *n;
+      }
+      if (end && (end->loc != x.loc || end->conf != x.conf || end->fluent != x.fluent))
+        return fail(why, "orders end in different states");
+      end = x;
+      if (first_cost < 0) first_cost = c;
+    } while (std::next_permutation(order.begin(), order.end()));
+    cost += first_cost;
+    return end;
+  }
+
+  testing::AssertionResult checkParallel(const DiscretePlan& plan, const std::vector<int>& step_of) const {
+    if (step_of.size() != plan.steps.size()) return testing::AssertionFailure() << "step_of does not match the plan";
+    State s = initial();
+    double cost = 0;
+    for (std::size_t i = 0; i < plan.steps.size();) {
+      std::vector<DiscreteStep> acts;
+      std::size_t j = i;
+      for (; j < plan.steps.size() && step_of[j] == step_of[i]; ++j) acts.push_back(plan.steps[j]);
+      if (i > 0 && step_of[i] <= step_of[i - 1]) return testing::AssertionFailure() << "step_of not increasing";
+      std::string why;
+      const std::optional<State> n = applyAll(s, acts, cost, why);
+      if (!n) return testing::AssertionFailure() << "step " << step_of[i] << ": " << why;
+      s = *n;
+      i = j;
+    }
+    if (!goal(s)) return testing::AssertionFailure() << "the plan does not reach the goal";
+    if (std::abs(cost - plan.cost) > 1e-9) return testing::AssertionFailure() << "cost " << plan.cost << " vs " << cost;
+    return testing::AssertionSuccess();
+  }
+
+  // Breadth-first search over parallel steps of one act or two acts (enough for two robots).
+  int shortestParallel(int max_depth) const {
+    std::set<State> seen{initial()}, frontier{initial()};
+    const std::vector<DiscreteStep> steps = allSteps();
+    std::vector<std::vector<DiscreteStep>> groups;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      groups.push_back({steps[i]});
+      for (std::size_t j = i + 1; j < steps.size(); ++j) groups.push_back({steps[i], steps[j]});
+    }
+    for (int d = 0; d <= max_depth; ++d) {
+      for (const State& s : frontier)
+        if (goal(s)) return d;
+      std::set<State> next;
+      for (const State& s : frontier)
+        for (const std::vector<DiscreteStep>& g : groups) {
+          double cost = 0;
+          std::string why;
+          if (auto n = applyAll(s, g, cost, why))
+            if (seen.insert(*n).second) next.insert(*n);
+        }
+      frontier = std::move(next);
+    }
+    return -1;
+  }
+
  private:
   static std::nullopt_t fail(std::string& why, const std::string& w) {
     why = w;
@@ -746,6 +841,166 @@ TEST(MultiRobot, RandomTasksAgreeWithBreadthFirstSearch) {
   EXPECT_GT(sat, 50);
   EXPECT_GT(unsat, 50);
   EXPECT_GT(with_handover_plans, 5);
+}
+
+// Parallel steps (EncoderOptions::parallel_robots). Robot 0 moves o0 from placement 0 to 1, robot
+// 1 moves o1 likewise; each variant adds one way in which the two acts interfere.
+enum class Interference { None, PlacementOverlap, RobotConflict, BlockedByRobot, BlockedByObject, ConfigConflict };
+
+struct TwoMoves {
+  Builder b;
+  int o0, o1, pick0, place0, pick1, place1;
+  std::vector<MotionBlock> blocks;
+  explicit TwoMoves(Interference kind) {
+    o0 = b.object(2, 0, {1});
+    o1 = b.object(3, 0, {1});
+    pick0 = b.access(0, o0, 0);
+    place0 = b.access(0, o0, 1);
+    pick1 = b.access(1, o1, 0);
+    place1 = b.access(1, o1, 1);
+    switch (kind) {
+      case Interference::None: break;
+      // o1's goal overlaps o0's start: o0 must be gone first.
+      case Interference::PlacementOverlap: b.t.placement_conflicts.push_back({{o0, 0}, {o1, 1}}); break;
+      // Robot 0 placing o0 stands where robot 1 starts: robot 1 must have left first.
+      case Interference::RobotConflict: b.t.robot_conflicts.push_back({b.cfg(place0), b.t.robots[1].start_config}); break;
+      // Robot 1's transit to its pick is blocked by robot 0 at its place configuration.
+      case Interference::BlockedByRobot:
+        blocks.push_back({b.t.robots[1].start_config, b.cfg(pick1), -1, -1, {}, {b.cfg(place0)}, {}});
+        break;
+      // Robot 1's transfer of o1 is blocked by o0 at its goal.
+      case Interference::BlockedByObject:
+        blocks.push_back({b.cfg(pick1), b.cfg(place1), o1, 0, {{o0, 1}}, {}, {}});
+        break;
+      // Robot 1's place configuration collides with o0 at its start.
+      case Interference::ConfigConflict: b.t.config_conflicts.push_back({b.cfg(place1), {o0, 0}}); break;
+    }
+  }
+};
+
+TEST(ParallelSteps, IndependentRobotsShareAStep) {
+  TwoMoves m(Interference::None);
+  const Simulator sim(m.b.t);
+  EXPECT_EQ(sim.shortest(4), 2);
+  EXPECT_EQ(sim.shortestParallel(4), 1);
+  for (bool counting : {true, false}) {
+    EncoderOptions seq_opt;
+    seq_opt.counting_bounds = counting;
+    Session seq(m.b.t, seq_opt);
+    EXPECT_EQ(seq.enc->lowerBound(), 2);
+    EXPECT_EQ(seq.solve(1).status, SolveStatus::Unsat);
+    const SolveOutcome two = seq.solve(2);
+    ASSERT_EQ(two.status, SolveStatus::Sat);
+    EXPECT_EQ(two.step_of, (std::vector<int>{1, 2}));
+    EXPECT_TRUE(sim.check(two.plan));
+
+    EncoderOptions par_opt = seq_opt;
+    par_opt.parallel_robots = true;
+    Session par(m.b.t, par_opt);
+    EXPECT_EQ(par.enc->lowerBound(), 1);
+    EXPECT_EQ(par.solve(0).status, SolveStatus::Unsat);
+    const SolveOutcome one = par.solve(1);
+    ASSERT_EQ(one.status, SolveStatus::Sat);
+    ASSERT_EQ(one.plan.steps.size(), 2u);
+    EXPECT_EQ(one.step_of, (std::vector<int>{1, 1}));
+    // In the order of their robots.
+    EXPECT_EQ(one.plan.steps[0].pick_access, m.pick0);
+    EXPECT_EQ(one.plan.steps[1].pick_access, m.pick1);
+    EXPECT_TRUE(sim.checkParallel(one.plan, one.step_of));
+    EXPECT_TRUE(sim.check(one.plan));  // linearized, the plan is valid sequentially
+  }
+}
+
+TEST(ParallelSteps, InterferingActsTakeTwoStepsInBothModes) {
+  for (Interference kind : {Interference::PlacementOverlap, Interference::RobotConflict, Interference::BlockedByRobot,
+                            Interference::BlockedByObject, Interference::ConfigConflict}) {
+    TwoMoves m(kind);
+    const Simulator sim(m.b.t, m.blocks);
+    const int k = static_cast<int>(kind);
+    ASSERT_EQ(sim.shortest(4), 2) << k;
+    ASSERT_EQ(sim.shortestParallel(4), 2) << k;
+    for (bool parallel : {false, true}) {
+      EncoderOptions opt;
+      opt.parallel_robots = parallel;
+      Session r(m.b.t, opt);
+      for (const MotionBlock& blk : m.blocks) r.enc->addMotionBlock(blk);
+      EXPECT_EQ(r.solve(1).status, SolveStatus::Unsat) << k << " parallel " << parallel;
+      const SolveOutcome out = r.solve(2);
+      ASSERT_EQ(out.status, SolveStatus::Sat) << k << " parallel " << parallel;
+      ASSERT_FALSE(out.step_of.empty());
+      EXPECT_EQ(out.step_of.back(), 2) << k;
+      EXPECT_TRUE(sim.checkParallel(out.plan, out.step_of)) << k;
+      EXPECT_TRUE(sim.check(out.plan)) << k;
+    }
+  }
+}
+
+// A handover is one act of both robots: nothing else shares its step; symbolic actions are alone.
+TEST(ParallelSteps, HandoversAndSymbolicActionsStayAlone) {
+  Builder b;
+  const int o = b.object(2, 0, {1});
+  b.access(0, o, 0);
+  b.access(1, o, 1);
+  b.handover(o, 0, 1);
+  const int goal = b.config(1);
+  b.t.robots[1].goal_configs = {goal};
+  const int f = b.fluent(false, 1);
+  b.t.symbolic_actions.push_back({"flip", {}, {}, {}, {f}, {}, 1.0});
+  const Simulator sim(b.t);
+  EXPECT_EQ(sim.shortest(5), 3);
+  EXPECT_EQ(sim.shortestParallel(5), 3);
+  EncoderOptions opt;
+  opt.parallel_robots = true;
+  Session r(b.t, opt);
+  int k = r.enc->lowerBound();
+  SolveOutcome out;
+  for (; k <= 5; ++k)
+    if ((out = r.solve(k)).status == SolveStatus::Sat) break;
+  EXPECT_EQ(k, 3);
+  EXPECT_EQ(out.step_of, (std::vector<int>{1, 2, 3}));
+  EXPECT_TRUE(sim.checkParallel(out.plan, out.step_of));
+}
+
+// On random two-robot tasks: every parallel plan is valid in every order of each step's acts; the
+// parallel encoding finds a plan whenever a sequential one of as many steps exists, and never
+// one shorter than breadth-first search over parallel steps.
+TEST(ParallelSteps, RandomTasksAreSoundAgainstTheForallSimulator) {
+  std::mt19937 rng(31);
+  int sat = 0, shorter = 0, multi = 0;
+  for (int i = 0; i < 40; ++i) {
+    const DiscreteTask task = randomTask(rng);
+    const std::vector<MotionBlock> blocks = randomBlocks(task, rng, 4);
+    const Simulator sim(task, blocks);
+    const int depth = 4;
+    const int seq = sim.shortest(depth), par_best = sim.shortestParallel(depth);
+    for (bool counting : {true, false}) {
+      EncoderOptions opt;
+      opt.counting_bounds = counting;
+      opt.parallel_robots = true;
+      Session r(task, opt);
+      for (const MotionBlock& b : blocks) r.enc->addMotionBlock(b);
+      int found = -1;
+      for (int k = 0; k <= depth; ++k) {
+        const SolveOutcome o = r.solve(k);
+        ASSERT_NE(o.status, SolveStatus::Timeout);
+        if (seq >= 0 && seq <= k) {
+          EXPECT_EQ(o.status, SolveStatus::Sat) << "task " << i << " k " << k;
+        }
+        if (o.status != SolveStatus::Sat) continue;
+        EXPECT_TRUE(sim.checkParallel(o.plan, o.step_of)) << "task " << i << " k " << k;
+        EXPECT_TRUE(sim.check(o.plan)) << "task " << i << " k " << k;
+        EXPECT_GE(k, par_best) << "task " << i;
+        if (found < 0) found = k;
+        for (std::size_t s = 1; s < o.step_of.size(); ++s) multi += o.step_of[s] == o.step_of[s - 1] ? 1 : 0;
+        ++sat;
+      }
+      if (found >= 0 && seq >= 0 && found < seq) ++shorter;
+    }
+  }
+  std::printf("[ info   ] %d parallel plans, %d steps shared, %d tasks solved in fewer steps\n", sat, multi, shorter);
+  EXPECT_GT(sat, 20);
+  EXPECT_GT(multi, 0);
+  EXPECT_GT(shorter, 0);
 }
 
 }  // namespace

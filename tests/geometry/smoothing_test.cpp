@@ -271,12 +271,113 @@ TEST(Smoothing, IpoptFailureFallsBackToShortcutThenOriginal) {
   EXPECT_NE(late.message.find("time"), std::string::npos);
 }
 
+// A margin wider than the passage: no feasible point exists. The solve is stopped once it has
+// seen none after stall_iterations and its constraint violation stops falling; the fallback
+// follows and the message says why. With the test off, Ipopt runs all its iterations.
+TEST(Smoothing, InfeasibleSolveStopsEarly) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.05;
+  o.max_iterations = 60;
+  o.max_waypoints = 60;
+  o.shortcut_first = false;
+  o.shortcut_fallback = false;
+  o.stall_iterations = 0;
+  const SmoothingResult full = smoothPath(clearance, path, o);
+  EXPECT_EQ(full.status, SmoothingStatus::Original);
+  EXPECT_EQ(full.ipopt_iterations, o.max_iterations);
+  EXPECT_NE(full.message.find("maximum number of iterations"), std::string::npos) << full.message;
+
+  o.stall_iterations = SmoothingOptions{}.stall_iterations;
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Original);
+  EXPECT_FALSE(r.converged);
+  EXPECT_GE(r.ipopt_iterations, o.stall_iterations);
+  EXPECT_LT(r.ipopt_iterations, o.max_iterations);
+  EXPECT_NE(r.message.find("no feasible iterate"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("stopped early"), std::string::npos) << r.message;
+  ASSERT_EQ(r.path.size(), path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) EXPECT_EQ(r.path[i], path[i]);
+
+  // With the shortcut fallback, the shortcut path (certified at the margin where it can be).
+  o.shortcut_fallback = true;
+  o.margin_m = 0.01;
+  o.max_iterations = 0;  // nothing seen: the stall test cannot fire before Ipopt's own limit
+  const SmoothingResult s = smoothPath(clearance, path, o);
+  EXPECT_EQ(s.status, SmoothingStatus::Shortcut);
+  EXPECT_EQ(s.message.find("stopped early"), std::string::npos) << s.message;
+}
+
 TEST(Smoothing, BadInputIsAnError) {
   Passage p;
   SceneClearance clearance(p.scene, p.robot);
   EXPECT_THROW(smoothPath(clearance, {}, planarOptions()), GeometryError);
   EXPECT_THROW(smoothPath(clearance, {Eigen::Vector2d(0, 0)}, planarOptions()), GeometryError);
   EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, NAN)}, planarOptions()), GeometryError);
+}
+
+// segmentMotionBound is at least how far any point of a moving body travels along a straight
+// segment (measured here from the scene's body poses at 400 steps, for the corners of each
+// body's bounds at theta = 0), at most the per-dof sum, and below it for a diagonal translation.
+TEST(SceneClearance, SegmentMotionBoundCoversEveryPointsTravel) {
+  CollisionScene scene;
+  const RobotModel model = boxRobot();
+  const RobotId robot = scene.addRobot(model);
+  const BodyId bar = scene.addBody("bar", BodyKind::Movable, {Geometry{Box{{0.1, 0.38, 0.05}}, Isometry3d::Identity()}},
+                                   at(0.3, 0.0, 0.3));
+  scene.setRobotConfiguration(robot, xyt(0, 0, 0));
+  scene.attach(bar, robot, 0);
+  for (BodyId b : scene.robotBodies(robot)) scene.allowCollision(bar, b);
+  SceneClearance clearance(scene, robot, {{bar, 0}});
+  std::vector<BodyId> bodies = scene.robotBodies(robot);
+  bodies.push_back(bar);
+  ASSERT_EQ(clearance.numBodies(), static_cast<int>(bodies.size()));
+  std::vector<std::vector<Vector3d>> points_B(bodies.size());  // in each body's frame
+  scene.setRobotConfiguration(robot, xyt(0, 0, 0));
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const Aabb box = scene.bodyBounds(bodies[k]);
+    for (int c = 0; c < 8; ++c)
+      points_B[k].push_back(scene.bodyPose(bodies[k]).inverse() *
+                            Vector3d((c & 1) ? box.max_m.x() : box.min_m.x(), (c & 2) ? box.max_m.y() : box.min_m.y(),
+                                     (c & 4) ? box.max_m.z() : box.min_m.z()));
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int tighter = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd a = xyt(2 * u(rng), 2 * u(rng), 3 * u(rng));
+    // Mostly translations with some turning, and a few pure rotations.
+    const Eigen::VectorXd b = a + xyt(trial % 10 ? u(rng) : 0.0, trial % 10 ? u(rng) : 0.0, (trial % 3) * u(rng));
+    std::vector<std::vector<double>> travel(bodies.size());
+    std::vector<std::vector<Vector3d>> last(bodies.size());
+    constexpr int kSteps = 400;
+    for (int step = 0; step <= kSteps; ++step) {
+      scene.setRobotConfiguration(robot, a + (b - a) * (static_cast<double>(step) / kSteps));
+      for (std::size_t k = 0; k < bodies.size(); ++k) {
+        travel[k].resize(points_B[k].size(), 0.0);
+        last[k].resize(points_B[k].size());
+        for (std::size_t p = 0; p < points_B[k].size(); ++p) {
+          const Vector3d p_W = scene.bodyPose(bodies[k]) * points_B[k][p];
+          if (step > 0) travel[k][p] += (p_W - last[k][p]).norm();
+          last[k][p] = p_W;
+        }
+      }
+    }
+    for (int k = 0; k < clearance.numBodies(); ++k) {
+      const double bound = clearance.segmentMotionBound(k, a, b);
+      const double per_dof = (clearance.pointSpeedBound(k).array() * (b - a).array().abs()).sum();
+      EXPECT_LE(bound, per_dof + 1e-12);
+      tighter += bound < per_dof - 1e-6;
+      for (double t : travel[k]) EXPECT_LE(t, bound + 1e-9) << "trial " << trial << " body " << k;
+    }
+  }
+  EXPECT_GT(tighter, 100);
+  // A diagonal translation: sqrt(2) instead of 2 per unit.
+  EXPECT_NEAR(clearance.segmentMotionBound(0, xyt(0, 0, 0), xyt(1, 1, 0)), std::sqrt(2.0), 1e-12);
+  scene.detach(bar);
 }
 
 TEST(SceneClearance, GradientsMatchFiniteDifferences) {

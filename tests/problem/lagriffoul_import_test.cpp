@@ -119,6 +119,9 @@ TEST(LagriffoulImport, Clutter1LoadsWithThePandaOnAMobileBase) {
   EXPECT_TRUE(r.q_start.head<3>().isZero());
   for (int i = 0; i < 8; ++i) EXPECT_DOUBLE_EQ(r.q_start[3 + i], kPandaReadyPose[i]) << r.model->dofNames()[3 + i];
   EXPECT_EQ(r.hands, 1);
+  // On its platform, the arm's root 0.45 m above the basepose (MobilePandaStandsOnItsPlatform).
+  EXPECT_NEAR(r.model->basePose().translation().z(), kDefaultMountHeight_m, 1e-12);
+  EXPECT_TRUE(r.model->platform().has_value());
 
   // (on-surface bs1 table3) -> bs1 in table3_surface; arm-empty adds no goal.
   ASSERT_EQ(p.goals.size(), 1u);
@@ -214,6 +217,14 @@ void expectSameProblem(const Problem& a, const Problem& b) {
     EXPECT_TRUE(a.robots[i].model->basePose().isApprox(b.robots[i].model->basePose(), 1e-12));
     EXPECT_EQ(a.robots[i].q_start, b.robots[i].q_start);
     EXPECT_EQ(a.robots[i].hands, b.robots[i].hands);
+    const auto &pa = a.robots[i].model->platform(), &pb = b.robots[i].model->platform();
+    ASSERT_EQ(pa.has_value(), pb.has_value()) << a.robots[i].name;
+    if (pa) {
+      EXPECT_DOUBLE_EQ(pa->height_m, pb->height_m);
+      ASSERT_EQ(pa->polygon_m.size(), pb->polygon_m.size());
+      for (std::size_t k = 0; k < pa->polygon_m.size(); ++k) EXPECT_TRUE(pa->polygon_m[k].isApprox(pb->polygon_m[k], 1e-12));
+    }
+    EXPECT_EQ(a.robots[i].model->links().at(0).collision.size(), b.robots[i].model->links().at(0).collision.size());
   }
   ASSERT_EQ(a.goals.size(), b.goals.size());
   for (std::size_t i = 0; i < a.goals.size(); ++i) {
@@ -337,6 +348,148 @@ TEST(LagriffoulImport, SuiteDomainIsRecognised) {
   // its annotations (:discrete, :kinematic) and undeclared types.
   EXPECT_NO_THROW(importLagriffoul(kData + "small_scene.xml", kData + "small_problem.pddl", panda()));
   EXPECT_NE(slurp(kData + "clutter.pddl").find(":kinematic"), std::string::npos);
+}
+
+// The mobile Panda stands on its platform: a 0.4 m square prism from the floor up to the mount,
+// 0.45 m above the basepose (the default), part of the root link's collision geometry.
+TEST(LagriffoulImport, MobilePandaStandsOnItsPlatform) {
+  const Problem p = importLagriffoul(kExamples + "clutter_2.xml", kExamples + "clutter_pb2.pddl", panda()).problem;
+  const geometry::RobotModel& m = *p.robots.at(0).model;
+  EXPECT_NEAR(m.basePose().translation().z(), kDefaultMountHeight_m, 1e-12);
+  EXPECT_TRUE(m.basePose().linear().isIdentity(1e-12));
+  ASSERT_TRUE(m.platform().has_value());
+  EXPECT_DOUBLE_EQ(m.platform()->height_m, 0.45);
+  EXPECT_TRUE(hasSet(m.platform()->polygon_m, {{-0.2, -0.2}, {0.2, -0.2}, {0.2, 0.2}, {-0.2, 0.2}}));
+  // The root link keeps its mesh and gains the prism, standing on the floor in the world.
+  const std::vector<geometry::Geometry>& root = m.links().at(0).collision;
+  ASSERT_GE(root.size(), 2u);
+  const geometry::Geometry& g = root.back();
+  ASSERT_TRUE(std::holds_alternative<geometry::Prism>(g.shape));
+  EXPECT_DOUBLE_EQ(std::get<geometry::Prism>(g.shape).height_m, 0.45);
+  Eigen::VectorXd q = p.robots[0].q_start;
+  q.head<3>() << 1.0, -0.5, 0.7;
+  const Isometry3d X_WG = m.forwardKinematics(q)[0] * g.X_BG;
+  EXPECT_TRUE(X_WG.translation().isApprox(Vector3d(1.0, -0.5, 0.225), 1e-12)) << X_WG.translation().transpose();
+  EXPECT_TRUE(geometry::boundsOf(g.shape, X_WG).min_m.z() > -1e-12);
+  EXPECT_NEAR(geometry::boundsOf(g.shape, X_WG).max_m.z(), 0.45, 1e-12);
+  // Not checked against the first link it carries (panda_link1), checked against the others.
+  const auto pairs = m.disabledCollisionPairs();
+  const int link1 = m.linkIndex("panda_link1"), link3 = m.linkIndex("panda_link3");
+  ASSERT_GT(link1, 0);
+  EXPECT_NE(std::find(pairs.begin(), pairs.end(), std::pair<int, int>(0, link1)), pairs.end());
+  EXPECT_EQ(std::find(pairs.begin(), pairs.end(), std::pair<int, int>(0, link3)), pairs.end());
+}
+
+TEST(LagriffoulImport, MountHeightOption) {
+  LagriffoulImportOptions o = panda();
+  o.mount_height_m = 0.6;
+  const Problem high = importLagriffoul(kExamples + "clutter_1.xml", kExamples + "clutter_pb1.pddl", o).problem;
+  EXPECT_NEAR(high.robots.at(0).model->basePose().translation().z(), 0.6, 1e-12);
+  ASSERT_TRUE(high.robots[0].model->platform().has_value());
+  EXPECT_DOUBLE_EQ(high.robots[0].model->platform()->height_m, 0.6);
+  // 0: the arm on the floor, no platform (the importer's earlier robot).
+  o.mount_height_m = 0.0;
+  const Problem floor = importLagriffoul(kExamples + "clutter_1.xml", kExamples + "clutter_pb1.pddl", o).problem;
+  EXPECT_NEAR(floor.robots.at(0).model->basePose().translation().z(), 0.0, 1e-12);
+  EXPECT_FALSE(floor.robots[0].model->platform().has_value());
+  // A fixed base ignores it.
+  o.mount_height_m = 0.6;
+  const Problem fixed = importLagriffoul(kData + "small_scene.xml", kData + "small_problem.pddl", o).problem;
+  EXPECT_TRUE(fixed.robots.at(0).model->basePose().isApprox(Isometry3d::Identity()));
+  EXPECT_FALSE(fixed.robots[0].model->platform().has_value());
+  for (double bad : {-0.1, 2.0, std::nan("")}) {
+    o.mount_height_m = bad;
+    const ProblemError e = importError(kExamples + "clutter_1.xml", kExamples + "clutter_pb1.pddl", o);
+    EXPECT_EQ(e.where().file, kExamples + "clutter_1.xml");
+    EXPECT_NE(e.message().find("the mount height must be in 0..1.5 m"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LagriffoulImport, PlatformOnlyUnderAPlanarUrdfBase) {
+  const std::string urdf = std::string(WEAVE_SOURCE_DIR) + "/examples/robots/franka_panda/panda.urdf";
+  const geometry::Platform box{{{-0.2, -0.2}, {0.2, -0.2}, {0.2, 0.2}, {-0.2, 0.2}}, 0.45};
+  geometry::RobotModel fixed = geometry::RobotModel::fromUrdfFile(urdf, geometry::BaseType::Fixed, Isometry3d::Identity());
+  EXPECT_THROW(fixed.setPlatform(box), geometry::GeometryError);
+  geometry::RobotModel disk = geometry::RobotModel::planarFootprint("disk", geometry::Footprint{0.3, {}}, 1.0);
+  EXPECT_THROW(disk.setPlatform(box), geometry::GeometryError);
+  geometry::RobotModel m = geometry::RobotModel::fromUrdfFile(urdf, geometry::BaseType::Planar, Isometry3d::Identity());
+  const std::size_t root_geometries = m.links()[0].collision.size();
+  EXPECT_THROW(m.setPlatform({box.polygon_m, 0.0}), geometry::GeometryError);
+  EXPECT_THROW(m.setPlatform({{{0, 0}, {1, 0}, {2, 0}}, 0.4}), geometry::GeometryError);  // no area
+  EXPECT_THROW(m.setPlatform({{{0, 0}, {1, 0}}, 0.4}), geometry::GeometryError);
+  EXPECT_EQ(m.links()[0].collision.size(), root_geometries);  // nothing added by the failures
+  m.setPlatform(box);
+  EXPECT_EQ(m.links()[0].collision.size(), root_geometries + 1);
+  EXPECT_THROW(m.setPlatform(box), geometry::GeometryError);  // one platform
+}
+
+// The loader's `platform` (docs/problem-format.md): a collision body checked against the world.
+class PlatformLoader : public weave::testing::TempDirTest {
+ protected:
+  // platform_collides.yaml with its platform line (line 18) replaced (empty: removed), the URDF
+  // path made absolute.
+  std::string variant(const std::string& platform_line) {
+    std::string text = slurp(kData + "platform_collides.yaml");
+    const std::string urdf = "../../../examples/robots/franka_panda/panda.urdf";
+    text.replace(text.find(urdf), urdf.size(), std::string(WEAVE_SOURCE_DIR) + "/examples/robots/franka_panda/panda.urdf");
+    const std::string line = "    platform: {size: [0.4, 0.4], height: 0.45}\n";
+    const std::size_t at = text.find(line);
+    EXPECT_NE(at, std::string::npos);
+    text.replace(at, line.size(), platform_line.empty() ? "" : "    " + platform_line + "\n");
+    return write("platform.yaml", text);
+  }
+  ProblemError loadError(const std::string& file) {
+    try {
+      loadProblem(file);
+    } catch (const ProblemError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "expected a ProblemError loading " << file;
+    return ProblemError({}, "");
+  }
+};
+
+TEST_F(PlatformLoader, PlatformCollidingWithABenchStartsInCollision) {
+  const ProblemError e = loadError(kData + "platform_collides.yaml");
+  EXPECT_EQ(e.where().file, kData + "platform_collides.yaml");
+  EXPECT_EQ(e.where().line, 21) << e.what();  // the robot's start (where its mapping begins)
+  EXPECT_NE(e.message().find("starts in collision"), std::string::npos) << e.what();
+  EXPECT_NE(e.message().find("panda_link0"), std::string::npos) << e.what();
+  EXPECT_NE(e.message().find("bench' (penetration 50 mm)"), std::string::npos) << e.what();  // 5 cm overlap
+  // The arm alone is clear of the bench: without the platform the file loads.
+  const Problem p = loadProblem(variant(""));
+  EXPECT_FALSE(p.robots.at(0).model->platform().has_value());
+  // A narrower platform (front edge at x = 0.1 m) is clear too; a polygon works as a box does.
+  const Problem narrow = loadProblem(variant("platform: {polygon: [[-0.2, -0.2], [0.1, -0.2], [0.1, 0.2], [-0.2, 0.2]]}"));
+  ASSERT_TRUE(narrow.robots.at(0).model->platform().has_value());
+  EXPECT_DOUBLE_EQ(narrow.robots[0].model->platform()->height_m, 0.45);  // the mount height by default
+}
+
+TEST_F(PlatformLoader, BadValuesNameFileLineAndTheProblem) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"platform: {size: [0.4, -0.4], height: 0.45}", "platform size must be positive"},
+      {"platform: {size: [0.4, 0.4], height: 0.6}", "platform height 0.6 m is above the arm's mount height (base_pose z = 0.45 m)"},
+      {"platform: {size: [0.4, 0.4], height: 0}", "platform height must be positive"},
+      {"platform: {size: [0.4, 0.4], polygon: [[0, 0], [1, 0], [0, 1]]}", "give either size or polygon, not both"},
+      {"platform: {height: 0.4}", "platform needs a size [x, y] or a polygon"},
+      {"platform: {size: [0.4, 0.4], color: red}", "color"},
+      {"platform: {polygon: [[0, 0], [1, 0], [2, 0]]}", "platform polygon"},
+      {"platform: [0.4, 0.4]", "platform"},
+  };
+  for (const auto& [line, message] : cases) {
+    SCOPED_TRACE(line);
+    const ProblemError e = loadError(variant(line));
+    EXPECT_EQ(e.where().line, 18) << e.what();
+    EXPECT_GT(e.where().column, 0) << e.what();
+    EXPECT_NE(e.message().find(message), std::string::npos) << e.what();
+  }
+  // Only URDF robots on a planar base stand on a platform.
+  std::string fixed = slurp(variant("platform: {size: [0.4, 0.4]}"));
+  fixed.replace(fixed.find("base: planar"), 12, "base: fixed");
+  fixed.replace(fixed.find("      base: [0, 0, 0]\n"), 22, "");
+  const ProblemError e = loadError(write("fixed.yaml", fixed));
+  EXPECT_EQ(e.where().line, 18) << e.what();
+  EXPECT_NE(e.message().find("a platform is only for a planar base"), std::string::npos) << e.what();
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "weave/encoder/discrete_task.h"
 #include "weave/encoder/smt_backend.h"
@@ -40,6 +41,13 @@ struct EncoderOptions {
   // so going through c first is never possible when going directly is not), and each one is a
   // variable per configuration and step. Off by default.
   bool detours = false;
+  // Several robots only: forall steps (docs/encoding.md "Parallel steps"). In a step each robot
+  // makes at most one act and several robots may act, if every order of their acts is valid:
+  // different objects, no robot conflict between their configurations before and after, no
+  // learned block by another acting robot or its object in either state; a symbolic action is
+  // alone in its step. The per-object and total act limits of counting_bounds are off then and
+  // lowerBound() divides by the number of robots. Ignored with one robot.
+  bool parallel_robots = false;
 };
 
 enum class SolveStatus { Sat, Unsat, Timeout };
@@ -56,6 +64,9 @@ std::int64_t scaledCost(double cost);
 struct SolveOutcome {
   SolveStatus status = SolveStatus::Unsat;
   DiscretePlan plan;       // when Sat
+  // When Sat: step_of[i] is the encoded step (1-based) of plan.steps[i]. Sequentially i + 1; with
+  // parallel_robots the acts of one step share it, in the order of their robots.
+  std::vector<int> step_of;
   std::int64_t scaled_cost = 0;  // when Sat: plan.cost in kCostResolution units, per-term rounding
   double solve_time_s = 0;
 };

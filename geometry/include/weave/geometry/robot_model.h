@@ -60,6 +60,15 @@ struct Footprint {
   double circumradius() const;
 };
 
+// A mobile platform carrying a URDF arm on a planar base: a simple polygon in the planar base
+// frame, extruded from the floor (z = 0) up to height_m, moving with the base. Its collision
+// geometry belongs to the root link (links()[0]), so it is checked against the world like any
+// link and, like the root, not against the arm's first moving link.
+struct Platform {
+  std::vector<Vector2d> polygon_m;
+  double height_m = 0.0;
+};
+
 class RobotModel {
  public:
   // Parses URDF text. Mesh file names are resolved against base_dir ("package://x" means
@@ -108,6 +117,12 @@ class RobotModel {
   // For planar-footprint robots: the footprint; empty optional for URDF robots.
   const std::optional<Footprint>& footprint() const { return footprint_; }
 
+  // URDF robots on a planar base: adds the platform's prism to the root link's collision
+  // geometry (once). Throws GeometryError for another robot, a second platform, a polygon that
+  // is not simple or has no area, or a height that is not positive.
+  void setPlatform(const Platform& platform);
+  const std::optional<Platform>& platform() const { return platform_; }
+
  private:
   std::string name_;
   BaseType base_ = BaseType::Fixed;
@@ -117,6 +132,7 @@ class RobotModel {
   std::vector<std::string> dof_names_;
   Eigen::VectorXd lower_, upper_, velocity_;
   std::optional<Footprint> footprint_;
+  std::optional<Platform> platform_;
 };
 
 }  // namespace weave::geometry

@@ -13,7 +13,9 @@
 //   subject to joint limits, and for every segment i and moving body k
 //              (d_k(q_i) + d_k(q_{i+1}) - delta_k(q_i, q_{i+1})) / 2 >= margin
 // where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
-// the segment (L_kj: its largest speed per unit of dof j). Distance is 1-Lipschitz in the
+// the segment (L_kj: its largest speed per unit of dof j; certification, densification and the
+// checks of candidates use the model's segmentMotionBound, at most that sum: for a planar base
+// sqrt(dx^2 + dy^2) replaces |dx| + |dy|). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of body k's clearance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
 // A row touching an end whose own clearance is below twice the margin keeps half of that end's
@@ -63,6 +65,11 @@ class ClearanceModel {
   // Largest speed of a point of body k per unit speed of each dof (meters per dof unit): any
   // point moves at most sum_j L_kj |dq_j| when q moves linearly by dq.
   virtual const Eigen::VectorXd& pointSpeedBound(int body) const = 0;
+  // Upper bound of how far (path length, meters) any point of body k moves while q moves
+  // linearly from a to b. The default is the per-dof sum sum_j L_kj |b_j - a_j|; a model may
+  // return less where it knows better, never more (the NLP's rows keep the per-dof sum, so they
+  // imply this bound's certificate).
+  virtual double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
   // Signed distance of each moving body to everything it may collide with (meters; +inf when
   // there is nothing), and, if `gradients` is given, d(distance)/dq for each (numBodies x n).
   virtual void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m,
@@ -86,6 +93,9 @@ class SceneClearance : public ClearanceModel {
   int numDofs() const override;
   int numBodies() const override { return static_cast<int>(bodies_.size()); }
   const Eigen::VectorXd& pointSpeedBound(int body) const override { return bodies_[body].L; }
+  // A planar base translates every point by (dx, dy): sqrt(dx^2 + dy^2) instead of |dx| + |dy|,
+  // plus the per-dof terms of every other dof.
+  double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override;
   void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m, Eigen::MatrixXd* gradients) const override;
   bool collisionFree(const Eigen::VectorXd& q) const override;
   const Eigen::VectorXd& lowerLimits() const override;
@@ -108,6 +118,7 @@ class SceneClearance : public ClearanceModel {
   const RobotModel& model_;
   std::vector<Moving> bodies_;
   bool has_floor_ = false;
+  bool planar_ = false;  // planar base: dofs 0, 1 translate every moving body by 1 m per m
   Vector2d floor_min_m_ = Vector2d::Zero(), floor_max_m_ = Vector2d::Zero();
 };
 
@@ -142,6 +153,13 @@ struct SmoothingOptions {
   // iteration). The smoothing needs no tight optimality: 1e-2 gives the same length reductions
   // on the tidy-up examples as 1e-3 with 3 acceptable iterations, in about 60 % of the iterations.
   double tolerance = 1e-2;
+  // A solve that has seen no feasible point (on every row) after this many iterations, and whose
+  // constraint violation did not halve over the last 10 iterations, is stopped (the fallbacks
+  // follow, the message says so). On the tidy-up examples such solves never found a feasible
+  // point in 40 iterations; the narrow-passage test finds its first one at iteration 31 after a
+  // violation that peaks at iteration 11 and still falls slowly at 20, so 20 would cut it off.
+  // 0: never stop early.
+  int stall_iterations = 30;
   // Shortcut the input before densifying it (the warm start is then the shortcut path; a
   // certified straight line needs no Ipopt at all).
   bool shortcut_first = true;

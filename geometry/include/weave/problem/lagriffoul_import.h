@@ -9,6 +9,7 @@
 //
 //   weave::LagriffoulImportOptions options;
 //   options.robot = "panda";
+//   options.mount_height_m = 0.45;   // a mobile base's arm on a 0.45 m platform (the default)
 //   weave::LagriffoulImport imported =
 //       weave::importLagriffoul("clutter_1.xml", "clutter_pb1.pddl", options);   // ProblemError
 //   for (const std::string& w : imported.warnings) std::cerr << w << "\n";
@@ -24,6 +25,14 @@
 
 namespace weave {
 
+// The default mount height lets the Panda reach across a 0.7 m deep, 0.77 m high table from one
+// side (the benchmark's clutter scenes); a mobile manipulator's platform is about this high.
+inline constexpr double kDefaultMountHeight_m = 0.45;
+inline constexpr double kMaxMountHeight_m = 1.5;
+// The mobile Panda's platform: a box this size (x along the base's heading, y) centered under the
+// arm's root.
+inline constexpr double kPandaPlatformSize_m[2] = {0.4, 0.4};
+
 struct LagriffoulImportOptions {
   // One of availableLagriffoulRobots(); empty: the scene's robot, which must be one of them.
   std::string robot;
@@ -36,6 +45,10 @@ struct LagriffoulImportOptions {
   int grasps_per_template = 8;
   // Warnings (attachments naming objects the scene does not have) become errors.
   bool strict = false;
+  // A mobile base (<movebase> true) carries the arm on a platform (kPandaPlatformSize_m, from the
+  // floor up to the mount): the arm's root is mounted this high above the <basepose>, meters, in
+  // 0..kMaxMountHeight_m; 0 puts the arm on the floor without a platform. Fixed bases ignore it.
+  double mount_height_m = kDefaultMountHeight_m;
 };
 
 struct LagriffoulImport {
