@@ -354,17 +354,6 @@ class MultiRefiner {
   std::vector<int> extra_others_;
 };
 
-PlanAction motionAction(ActionType type, int step, const std::string& robot, const std::vector<Eigen::Vector3d>& path,
-                        const Eigen::Vector3d& q_from) {
-  PlanAction a;
-  a.type = type;
-  a.step = step;
-  a.robot = robot;
-  a.path = path.empty() ? std::vector<Eigen::Vector3d>{q_from} : path;
-  a.cost = geometry::pathLength(a.path);
-  return a;
-}
-
 // Each action's `step` is its encoded step (step_of): the acts of a parallel step share it.
 std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::DiscretePlan& plan,
                                   const std::vector<int>& step_of,

@@ -6,7 +6,10 @@
 #include <chrono>
 #include <string>
 #include <utility>
+#include <vector>
 
+#include "weave/geometry/planar_motion.h"
+#include "weave/solver/plan.h"
 #include "weave/solver/refinement_loop.h"
 #include "weave/solver/solver.h"
 
@@ -32,5 +35,18 @@ struct SolveRun {
   const Clock::time_point deadline;
   SolveResult result;
 };
+
+// A planar transit or transfer of `robot` along `path` (its one configuration q_from when the
+// planner returned none: a motion that stays), costed by its length.
+inline PlanAction motionAction(ActionType type, int step, const std::string& robot,
+                               const std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& q_from) {
+  PlanAction a;
+  a.type = type;
+  a.step = step;
+  a.robot = robot;
+  a.path = path.empty() ? std::vector<Eigen::Vector3d>{q_from} : path;
+  a.cost = geometry::pathLength(a.path);
+  return a;
+}
 
 }  // namespace weave

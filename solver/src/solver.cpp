@@ -93,17 +93,6 @@ class GeometricOracle : public MotionOracle {
   std::vector<int> used_configs_;
 };
 
-PlanAction motionAction(ActionType type, int step, const std::string& robot, const std::vector<Eigen::Vector3d>& path,
-                        const Eigen::Vector3d& q_from) {
-  PlanAction a;
-  a.type = type;
-  a.step = step;
-  a.robot = robot;
-  a.path = path.empty() ? std::vector<Eigen::Vector3d>{q_from} : path;
-  a.cost = geometry::pathLength(a.path);
-  return a;
-}
-
 // The plan's actions: per step a transit and then pick, transfer, place or a push.
 std::vector<PlanAction> actionsOf(const PlacementGraph& g, const LoopResult& loop) {
   const encoder::DiscreteTask& task = g.task;
