@@ -335,22 +335,11 @@ std::vector<PlanAction> armActions(const ArmGraph& g, const encoder::DiscretePla
     const placement_graph::ArmObjectGraph& og = g.objects[pa.object];
     const std::string object = g.problem->objects[pa.object].name;
     actions.push_back(motion(ActionType::Transit, step_no, conf, pa.config, -1, -1));
-    PlanAction pick;
-    pick.type = ActionType::Pick;
-    pick.step = step_no;
-    pick.robot = robot;
-    pick.object = object;
-    pick.grasp = og.grasps[pa.grasp].name;
-    pick.X_BO = og.X_LO[pa.grasp];
-    pick.X_WO = og.placements[pa.placement].X_WO;
-    pick.placement = og.placements[pa.placement].label;
+    PlanAction pick = pickAction(step_no, robot, object, og.grasps[pa.grasp].name, og.X_LO[pa.grasp],
+                                 og.placements[pa.placement].X_WO, og.placements[pa.placement].label);
     pick.joint_path = {g.configs[pa.config].q};
     actions.push_back(pick);
-    PlanAction transfer = motion(ActionType::Transfer, step_no, pa.config, pb.config, pa.object, pa.grasp);
-    transfer.object = object;
-    transfer.grasp = pick.grasp;
-    transfer.X_BO = pick.X_BO;
-    actions.push_back(transfer);
+    actions.push_back(carrying(motion(ActionType::Transfer, step_no, pa.config, pb.config, pa.object, pa.grasp), pick));
     PlanAction place = pick;
     place.type = ActionType::Place;
     place.X_WO = og.placements[pb.placement].X_WO;

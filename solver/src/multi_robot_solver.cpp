@@ -399,34 +399,21 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
     const int r1 = g.robotOf(a.config);
     const placement_graph::GraspInfo& grasp = g.robots[r1].grasps[a.object][a.grasp];
     actions.push_back(motionAction(ActionType::Transit, step_no, name(a.config), paths[path++], g.configs[conf[r1]].q));
-    PlanAction pick;
-    pick.type = ActionType::Pick;
-    pick.step = step_no;
-    pick.robot = name(a.config);
-    pick.object = p.objects[a.object].name;
-    pick.grasp = grasp.name;
-    pick.X_BO = grasp.X_BO_carry;
+    PlanAction pick = pickAction(step_no, name(a.config), p.objects[a.object].name, grasp.name, grasp.X_BO_carry,
+                                 X_WO[a.object], og.placements[a.placement].label);
     pick.base = g.configs[a.config].q;
-    pick.X_WO = X_WO[a.object];
-    pick.placement = og.placements[a.placement].label;
     actions.push_back(pick);
     int last_config = a.config;  // of the robot that places
     const placement_graph::GraspInfo* place_grasp = &grasp;
     if (step.handover < 0) {
-      PlanAction transfer = motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q);
-      transfer.object = pick.object;
-      transfer.grasp = grasp.name;
-      transfer.X_BO = grasp.X_BO_carry;
-      actions.push_back(transfer);
+      actions.push_back(
+          carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q), pick));
       conf[r1] = b.config;
     } else {
       const encoder::Handover& h = t.handovers[step.handover];
       const int r2 = g.robotOf(h.taker_config);
-      PlanAction transfer = motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q);
-      transfer.object = pick.object;
-      transfer.grasp = grasp.name;
-      transfer.X_BO = grasp.X_BO_carry;
-      actions.push_back(transfer);
+      actions.push_back(
+          carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q), pick));
       conf[r1] = h.giver_config;
       actions.push_back(motionAction(ActionType::Transit, step_no, name(h.taker_config), paths[path++], g.configs[conf[r2]].q));
       const placement_graph::GraspInfo& tg = g.robots[r2].grasps[a.object][h.taker_grasp];

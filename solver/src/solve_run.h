@@ -49,4 +49,26 @@ inline PlanAction motionAction(ActionType type, int step, const std::string& rob
   return a;
 }
 
+// A Move step's pick; the transfers that carry the object copy its object, grasp and X_BO
+// (carrying), and so does its place (a copy of the pick with the place's fields).
+inline PlanAction pickAction(int step, const std::string& robot, const std::string& object, const std::string& grasp,
+                             const Isometry3d& X_BO, const Isometry3d& X_WO, const std::string& placement) {
+  PlanAction pick;
+  pick.type = ActionType::Pick;
+  pick.step = step;
+  pick.robot = robot;
+  pick.object = object;
+  pick.grasp = grasp;
+  pick.X_BO = X_BO;
+  pick.X_WO = X_WO;
+  pick.placement = placement;
+  return pick;
+}
+inline PlanAction carrying(PlanAction transfer, const PlanAction& pick) {
+  transfer.object = pick.object;
+  transfer.grasp = pick.grasp;
+  transfer.X_BO = pick.X_BO;
+  return transfer;
+}
+
 }  // namespace weave

@@ -112,22 +112,12 @@ std::vector<PlanAction> actionsOf(const PlacementGraph& g, const LoopResult& loo
       const placement_graph::ObjectGraph& og = g.objects[a.object];
       const placement_graph::GraspInfo& grasp = og.grasps[a.grasp];
       actions.push_back(motionAction(ActionType::Transit, step_no, robot, loop.paths[path++], g.configs[conf].q));
-      PlanAction pick;
-      pick.type = ActionType::Pick;
-      pick.step = step_no;
-      pick.robot = robot;
-      pick.object = g.problem->objects[a.object].name;
-      pick.grasp = grasp.name;
-      pick.X_BO = grasp.X_BO_carry;
+      PlanAction pick = pickAction(step_no, robot, g.problem->objects[a.object].name, grasp.name, grasp.X_BO_carry,
+                                   X_WO[a.object], og.placements[a.placement].label);
       pick.base = g.configs[a.config].q;
-      pick.X_WO = X_WO[a.object];
-      pick.placement = og.placements[a.placement].label;
       actions.push_back(pick);
-      PlanAction transfer = motionAction(ActionType::Transfer, step_no, robot, loop.paths[path++], g.configs[a.config].q);
-      transfer.object = pick.object;
-      transfer.grasp = grasp.name;
-      transfer.X_BO = grasp.X_BO_carry;
-      actions.push_back(transfer);
+      actions.push_back(
+          carrying(motionAction(ActionType::Transfer, step_no, robot, loop.paths[path++], g.configs[a.config].q), pick));
       PlanAction place = pick;
       place.type = ActionType::Place;
       place.base = g.configs[b.config].q;
