@@ -65,6 +65,7 @@ weave_add_test(encoder_tests
     encoder/z3_backend_test.cpp
     encoder/encoder_test.cpp
     encoder/multi_robot_test.cpp
+    encoder/held_action_test.cpp
   DEPS weave_encoder)
 
 weave_add_test(planar_motion_tests SOURCES geometry/planar_motion_test.cpp DEPS weave_geometry)

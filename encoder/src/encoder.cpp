@@ -159,6 +159,14 @@ void validateTask(const DiscreteTask& task) {
     }
     for (int f : a.add) validateFluent(task, f, where);
     for (int f : a.del) validateFluent(task, f, where);
+    if (a.held_object < 0) continue;
+    require(a.held_object < static_cast<int>(task.objects.size()), where + ": held object out of range");
+    require(a.held_robot >= 0 && a.held_robot < static_cast<int>(task.robots.size()), where + ": held robot out of range");
+    for (int c : a.configs)
+      require(task.config_robot[c] == a.held_robot, where + ": a configuration of another robot than the holder");
+    for (const std::vector<Placed>& any : a.placed_preconditions)
+      for (const Placed& p : any)
+        require(p.object != a.held_object, where + ": the held object in a placed precondition");
   }
   require(task.motion_cost.empty() ||
               task.motion_cost.size() == static_cast<std::size_t>(task.num_configs) * task.num_configs,
@@ -192,6 +200,13 @@ struct Encoder::Impl {
     std::vector<Lit> push;          // [push]
     std::vector<Lit> go;            // [c]
     std::vector<std::vector<Lit>> sym;  // [s][i]: s with its robot at configs[i] (one entry if none)
+    // Moves via a held-object action (SymbolicAction::held_object): any via of o (defined
+    // exactly), any via of o at configuration c, and any via of o at the pick configuration
+    // (both implied by their vias), lazily; via_legs: some via with a configuration (exactly).
+    std::map<int, Lit> via_of;
+    std::map<std::pair<int, int>, Lit> via_at;
+    std::map<int, Lit> via_at_pick;
+    Lit via_legs = kNone;
     Lit noop = kNone;
     Lit detour = kNone;             // a Go to a non-goal configuration is allowed
     std::vector<Lit> target;        // [c], lazily
@@ -236,11 +251,16 @@ struct Encoder::Impl {
   Lit transferSide(int t, int o, int grasp, int config, bool pick_side);
   Lit gives(int t, int giver, int taker);
   Lit handedTo(int t, int o, int taker);
+  Lit viaOf(int t, int o);
+  Lit viaAt(int t, int o, int config);
+  Lit viaAtPick(int t, int o);
+  bool held(int a) const { return task.symbolic_actions[a].held_object >= 0; }
   void holdsDuringMotion(std::vector<Lit>& clause, const Placed& p, int mover, int t);
   void encodeStateConflict(const ConfigConflict& cc, int t);
   void encodeTransitConflict(const ConfigConflict& cc, int t);
   void encodeRobotTransitConflict(const RobotConflict& rc, int t);
   void encodeBlock(const MotionBlock& b, int t);
+  void encodeBlockedWith(std::vector<Lit> clause, const MotionBlock& b, int mover, int t);
   void encodeDetourGate(int t);
   void addDetourSource(const MotionBlock& b);
   Lit goal(int k);
@@ -530,17 +550,23 @@ void Encoder::Impl::encodeStep() {
     geometric.push_back(st.go[c]);
     acts_of[robotOf(c)].push_back(st.go[c]);
   }
+  std::vector<Lit> vias;  // held-object actions: part of a Move, not actions of their own
   for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
     const SymbolicAction& sa = task.symbolic_actions[a];
     const std::size_t n = std::max<std::size_t>(1, sa.configs.size());
+    if (held(static_cast<int>(a)) && !movable[sa.held_object]) continue;
     for (std::size_t i = 0; i < n; ++i) {
       const Lit x = s.newBool(name("S", {{'s', static_cast<int>(a)}, {'i', static_cast<int>(i)}, {'t', t}}));
       st.sym[a].push_back(x);
-      actions.push_back(x);
-      if (!sa.configs.empty()) {
-        const int c = sa.configs[i];
-        acts_of[robotOf(c)].push_back(x);
-        s.addClause({~x, cur.conf[c]});
+      if (held(static_cast<int>(a))) {
+        vias.push_back(x);
+      } else {
+        actions.push_back(x);
+        if (!sa.configs.empty()) {
+          const int c = sa.configs[i];
+          acts_of[robotOf(c)].push_back(x);
+          s.addClause({~x, cur.conf[c]});
+        }
       }
       for (const FluentValue& v : sa.preconditions)
         s.addClause({~x, v.value ? prev.fluent[v.fluent] : ~prev.fluent[v.fluent]});
@@ -558,6 +584,7 @@ void Encoder::Impl::encodeStep() {
     st.noop = s.newBool(name("Noop", {{'t', t}}));
     actions.push_back(st.noop);
   }
+  s.addAtMostOne(vias);
   if (!parallel()) {
     s.addExactlyOne(actions);
   } else {
@@ -627,6 +654,39 @@ void Encoder::Impl::encodeStep() {
     s.addAtMostOne(amo_places);
     s.addAtMostOne(amo_handovers);
   }
+  // A Move via a held-object action: its robot picks the object itself (no handover), and
+  // stands at the action's configuration between the two legs, where it may not collide.
+  std::vector<Lit> legs;
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    if (!held(static_cast<int>(a))) continue;
+    const int o = sa.held_object;
+    for (std::size_t i = 0; i < st.sym[a].size(); ++i) {
+      const Lit x = st.sym[a][i];
+      s.addClause({~x, st.move[o]});
+      std::vector<Lit> pick{~x};
+      for (int b : accesses_of[o])
+        if (has(st.pick[b]) && robotOf(task.accesses[b].config) == sa.held_robot) pick.push_back(st.pick[b]);
+      s.addClause(pick);
+      for (int h : handovers_of[o]) s.addClause({~x, ~st.handover[h]});
+      if (sa.configs.empty()) continue;
+      legs.push_back(x);
+      const int c = sa.configs[i];
+      for (const RobotConflict& rc : task.robot_conflicts) {
+        if (rc.config_a == c) s.addClause({~x, ~prev.conf[rc.config_b]});
+        if (rc.config_b == c) s.addClause({~x, ~prev.conf[rc.config_a]});
+      }
+    }
+  }
+  if (!legs.empty()) {
+    st.via_legs = s.newBool(name("Vl", {{'t', t}}));
+    std::vector<Lit> def{~st.via_legs};
+    for (const Lit& x : legs) {
+      s.addClause({~x, st.via_legs});
+      def.push_back(x);
+    }
+    s.addClause(def);
+  }
   for (std::size_t q = 0; q < task.pushes.size(); ++q) {
     if (!has(st.push[q])) continue;
     const Push& p = task.pushes[q];
@@ -653,7 +713,7 @@ void Encoder::Impl::encodeStep() {
   // A lone robot acts in every step but noops (and symbolic actions without a robot), so then
   // the noop literal says it, without the long clause of Acts (measured: 5-30 % at N = 16-20).
   bool robotless = false;
-  for (const SymbolicAction& sa : task.symbolic_actions) robotless = robotless || sa.configs.empty();
+  for (const SymbolicAction& sa : task.symbolic_actions) robotless = robotless || (sa.configs.empty() && sa.held_object < 0);
   if (n_rob == 1 && !robotless) {
     if (opt.allow_noop)
       for (int c = 0; c < task.num_configs; ++c) s.addClause({~st.noop, ~prev.conf[c], cur.conf[c]});
@@ -668,6 +728,15 @@ void Encoder::Impl::encodeStep() {
         for (const Lit& x : acts_of[r]) s.addClause({~x, acts});
       st.acts.push_back(acts);
     }
+    // A parallel step with a held-object action holds no act of another robot: the action's
+    // effects then apply between its own two legs only.
+    if (parallel())
+      for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+        if (!held(static_cast<int>(a))) continue;
+        for (const Lit& x : st.sym[a])
+          for (int r = 0; r < n_rob; ++r)
+            if (r != task.symbolic_actions[a].held_robot) s.addClause({~x, ~st.acts[r]});
+      }
   }
   // Frame: an object stays unless this step moves or pushes it.
   for (int o = 0; o < n_obj; ++o)
@@ -715,6 +784,7 @@ Lit Encoder::Impl::target(int t, int c) {
   for (std::size_t h = 0; h < task.handovers.size(); ++h)
     if (has(st.handover[h]) && task.handovers[h].taker_config == c) s.addClause({~st.handover[h], x});
   for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    if (held(static_cast<int>(a))) continue;  // reached by a transfer, not a transit
     const std::vector<int>& cs = task.symbolic_actions[a].configs;
     for (std::size_t i = 0; i < cs.size(); ++i)
       if (cs[i] == c) s.addClause({~st.sym[a][i], x});
@@ -771,6 +841,71 @@ Lit Encoder::Impl::transferSide(int t, int o, int grasp, int config, bool pick_s
   }
   transfer_sides[key] = side;
   return side;
+}
+
+// "Step t moves o via a held-object action" (defined exactly), or kNone if it cannot.
+Lit Encoder::Impl::viaOf(int t, int o) {
+  Step& st = step(t);
+  if (auto it = st.via_of.find(o); it != st.via_of.end()) return it->second;
+  std::vector<Lit> lits;
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a)
+    if (task.symbolic_actions[a].held_object == o) lits.insert(lits.end(), st.sym[a].begin(), st.sym[a].end());
+  Lit x = kNone;
+  if (lits.size() == 1) {
+    x = lits[0];
+  } else if (lits.size() > 1) {
+    x = s.newBool(name("Vo", {{'o', o}, {'t', t}}));
+    std::vector<Lit> def{~x};
+    for (const Lit& l : lits) {
+      s.addClause({~l, x});
+      def.push_back(l);
+    }
+    s.addClause(def);
+  }
+  st.via_of[o] = x;
+  return x;
+}
+
+// "Step t moves o via a held-object action at `config`" (implied by each such via), or kNone.
+Lit Encoder::Impl::viaAt(int t, int o, int config) {
+  Step& st = step(t);
+  if (auto it = st.via_at.find({o, config}); it != st.via_at.end()) return it->second;
+  std::vector<Lit> lits;
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    if (sa.held_object != o) continue;
+    for (std::size_t i = 0; i < sa.configs.size() && i < st.sym[a].size(); ++i)
+      if (sa.configs[i] == config) lits.push_back(st.sym[a][i]);
+  }
+  Lit x = kNone;
+  if (lits.size() == 1) {
+    x = lits[0];
+  } else if (lits.size() > 1) {
+    x = s.newBool(name("Va", {{'o', o}, {'c', config}, {'t', t}}));
+    for (const Lit& l : lits) s.addClause({~l, x});
+  }
+  st.via_at[{o, config}] = x;
+  return x;
+}
+
+// "Step t moves o via a held-object action at the pick configuration" (implied), or kNone.
+Lit Encoder::Impl::viaAtPick(int t, int o) {
+  Step& st = step(t);
+  if (auto it = st.via_at_pick.find(o); it != st.via_at_pick.end()) return it->second;
+  std::vector<Lit> lits;
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    if (sa.held_object == o && sa.configs.empty()) lits.insert(lits.end(), st.sym[a].begin(), st.sym[a].end());
+  }
+  Lit x = kNone;
+  if (lits.size() == 1) {
+    x = lits[0];
+  } else if (lits.size() > 1) {
+    x = s.newBool(name("Vp", {{'o', o}, {'t', t}}));
+    for (const Lit& l : lits) s.addClause({~l, x});
+  }
+  st.via_at_pick[o] = x;
+  return x;
 }
 
 // "In step t, `giver` hands an object to `taker`" (defined exactly), or kNone if it cannot. The
@@ -920,6 +1055,15 @@ void Encoder::Impl::encodeTransitConflict(const ConfigConflict& cc, int t) {
   std::vector<Lit> c{~target(t, cc.config)};
   holdsDuringMotion(c, cc.placed, robotOf(cc.config), t);
   s.addClause(c);
+  // Nor where a Move stops for a held-object action (nothing else moves in that step).
+  if (cc.placed.object != -1)
+    for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+      const SymbolicAction& sa = task.symbolic_actions[a];
+      if (!held(static_cast<int>(a)) || sa.held_object == cc.placed.object) continue;
+      for (std::size_t i = 0; i < sa.configs.size() && i < step(t).sym[a].size(); ++i)
+        if (sa.configs[i] == cc.config)
+          s.addClause({~step(t).sym[a][i], ~states[t - 1].loc[cc.placed.object][cc.placed.placement]});
+    }
   if (!parallel()) return;
   // The robot stands at its configuration before or after the step while another acting robot
   // moves the object, in either order (unless the robot moves the object itself).
@@ -962,25 +1106,45 @@ void Encoder::Impl::encodeRobotTransitConflict(const RobotConflict& rc, int t) {
 
 void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
   if (b.from == b.to) return;  // an empty motion is never blocked
-  const State& prev = states[t - 1];
   const int mover = robotOf(b.from);
-  std::vector<Lit> clause;
+  // Each way step t can make the motion: the literals that select it, and the state whose
+  // fluents the motion sees (a Move's second leg after a held-object action: the state after).
+  std::vector<std::pair<std::vector<Lit>, const State*>> ways;
   if (b.carried_object < 0) {
-    clause = {~prev.conf[b.from], ~target(t, b.to)};
+    ways.push_back({{~states[t - 1].conf[b.from], ~target(t, b.to)}, &states[t - 1]});
   } else {
+    const int o = b.carried_object;
     // The carried object is in the hand, so a blocker naming it never holds during the transfer.
     for (const Placed& p : b.blockers)
-      if (p.object == b.carried_object) return;
-    const Lit from = transferSide(t, b.carried_object, b.carried_grasp, b.from, true);
-    const Lit to = transferSide(t, b.carried_object, b.carried_grasp, b.to, false);
-    if (!has(from) || !has(to)) return;
-    clause = {~from, ~to};
+      if (p.object == o) return;
+    const Lit from = transferSide(t, o, b.carried_grasp, b.from, true);
+    const Lit to = transferSide(t, o, b.carried_grasp, b.to, false);
+    const Lit via = viaOf(t, o);
+    if (has(from) && has(to)) {
+      std::vector<Lit> direct{~from, ~to};
+      if (has(via)) direct.push_back(via);
+      ways.push_back({direct, &states[t - 1]});
+      if (const Lit at_pick = viaAtPick(t, o); has(at_pick)) ways.push_back({{~from, ~to, ~at_pick}, &states[t]});
+    }
+    // The first leg (pick to the action's configuration) and the second (on to the place); the
+    // grasp is the one of the pick or place side.
+    if (const Lit at = viaAt(t, o, b.to); has(from) && has(at)) ways.push_back({{~from, ~at}, &states[t - 1]});
+    if (const Lit at = viaAt(t, o, b.from); has(at) && has(to)) ways.push_back({{~at, ~to}, &states[t]});
   }
-  for (const Placed& p : b.blockers) holdsDuringMotion(clause, p, mover, t);
-  for (const FluentValue& v : b.blocking_fluents) clause.push_back(v.value ? ~prev.fluent[v.fluent] : prev.fluent[v.fluent]);
+  for (auto& [clause, fluent_state] : ways) {
+    for (const Placed& p : b.blockers) holdsDuringMotion(clause, p, mover, t);
+    for (const FluentValue& v : b.blocking_fluents)
+      clause.push_back(v.value ? ~fluent_state->fluent[v.fluent] : fluent_state->fluent[v.fluent]);
+    encodeBlockedWith(std::move(clause), b, mover, t);
+  }
+}
+
+// Adds `clause` with the other robots of the block where they stand during the mover's motion.
+void Encoder::Impl::encodeBlockedWith(std::vector<Lit> clause, const MotionBlock& b, int mover, int t) {
+  const State& prev = states[t - 1];
   // Another robot stands at its state t-1 configuration during the mover's motions, unless it is
   // handing an object to the mover in this step: then at its state t one.
-  std::vector<std::vector<Lit>> clauses{clause};
+  std::vector<std::vector<Lit>> clauses{std::move(clause)};
   for (int c : b.blocking_configs) {
     const Lit g = gives(t, robotOf(c), mover);
     std::vector<std::vector<Lit>> next;
@@ -1169,7 +1333,22 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled, std::vector<int>
       const int r = robotOf(a.config);
       add(task.motionCost(conf[r], a.config));
       add(a.cost);
-      if (ds.handover >= 0) {
+      for (std::size_t sa = 0; sa < st.sym.size(); ++sa) {
+        if (task.symbolic_actions[sa].held_object != static_cast<int>(o)) continue;
+        for (std::size_t i = 0; i < st.sym[sa].size(); ++i) {
+          if (!on(st.sym[sa][i])) continue;
+          const SymbolicAction& held = task.symbolic_actions[sa];
+          ds.symbolic = static_cast<int>(sa);
+          ds.config = held.configs.empty() ? -1 : held.configs[i];
+          add(held.cost);
+        }
+      }
+      if (ds.config >= 0) {
+        add(task.motionCost(a.config, ds.config));
+        add(task.motionCost(ds.config, b.config));
+        add(b.cost);
+        conf[r] = b.config;
+      } else if (ds.handover >= 0) {
         const Handover& h = task.handovers[ds.handover];
         const int taker = robotOf(h.taker_config);
         add(task.motionCost(a.config, h.giver_config));
@@ -1214,7 +1393,7 @@ DiscretePlan Encoder::Impl::decode(int k, std::int64_t* scaled, std::vector<int>
     }
     for (std::size_t a = 0; a < st.sym.size() && !found; ++a)
       for (std::size_t i = 0; i < st.sym[a].size() && !found; ++i) {
-        if (!on(st.sym[a][i])) continue;
+        if (!on(st.sym[a][i]) || held(static_cast<int>(a))) continue;
         const SymbolicAction& sa = task.symbolic_actions[a];
         DiscreteStep ds;
         ds.kind = DiscreteStep::Kind::Symbolic;
@@ -1304,7 +1483,7 @@ void Encoder::Impl::encodeCosts(int t) {
     const SymbolicAction& sa = task.symbolic_actions[a];
     for (std::size_t i = 0; i < st.sym[a].size(); ++i) {
       weigh(st.sym[a][i], sa.cost);
-      if (!sa.configs.empty()) transit_end[sa.configs[i]] = true;
+      if (!sa.configs.empty() && !held(static_cast<int>(a))) transit_end[sa.configs[i]] = true;
     }
   }
   if (task.motion_cost.empty()) return;
@@ -1335,8 +1514,31 @@ void Encoder::Impl::encodeCosts(int t) {
     for (int c2 : configs_of[robotOf(c1)]) {
       if (!has(end[c2]) || scaledCost(task.motionCost(c1, c2)) == 0) continue;
       const Lit x = s.newBool(name("TR", {{'c', c1}, {'d', c2}, {'t', t}}));
-      s.addClause({~start[c1], ~end[c2], x});
+      std::vector<Lit> direct{~start[c1], ~end[c2], x};
+      if (has(st.via_legs)) direct.push_back(st.via_legs);
+      s.addClause(direct);
       weigh(x, task.motionCost(c1, c2));
+    }
+  }
+  // A Move via a held-object action at a configuration: its two legs instead (nothing else
+  // happens in that step, so start and end are the via's pick and place).
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+    const SymbolicAction& sa = task.symbolic_actions[a];
+    if (!held(static_cast<int>(a))) continue;
+    for (std::size_t i = 0; i < sa.configs.size() && i < st.sym[a].size(); ++i) {
+      const int cv = sa.configs[i];
+      for (int c : configs_of[sa.held_robot]) {
+        if (has(start[c]) && scaledCost(task.motionCost(c, cv)) > 0) {
+          const Lit x = s.newBool(name("TV", {{'c', c}, {'d', cv}, {'t', t}}));
+          s.addClause({~start[c], ~st.sym[a][i], x});
+          weigh(x, task.motionCost(c, cv));
+        }
+        if (has(end[c]) && scaledCost(task.motionCost(cv, c)) > 0) {
+          const Lit x = s.newBool(name("TW", {{'c', cv}, {'d', c}, {'t', t}}));
+          s.addClause({~st.sym[a][i], ~end[c], x});
+          weigh(x, task.motionCost(cv, c));
+        }
+      }
     }
   }
 }

@@ -90,7 +90,35 @@ class Simulator {
         if (!transit(r1, s.conf[r1], a.config, w)) return fail(why, "transit to pick blocked");
         cost += t_.motionCost(s.conf[r1], a.config) + a.cost;
         w.loc[o] = -1;
-        if (st.handover < 0) {
+        if (st.symbolic >= 0) {
+          // Via a held-object action: pick, leg to the action's configuration, the action, leg on.
+          const SymbolicAction& sa = t_.symbolic_actions[st.symbolic];
+          if (sa.held_object != o || sa.held_robot != r1) return fail(why, "via an action that holds something else");
+          if (st.handover >= 0) return fail(why, "via during a handover");
+          if (robot(b.config) != r1 || a.grasp != b.grasp) return fail(why, "place by another robot or grasp");
+          if (!preconditionsHold(sa, s)) return fail(why, "via precondition");
+          if (sa.configs.empty() != (st.config < 0)) return fail(why, "via config mismatch");
+          int from = a.config;
+          if (st.config >= 0) {
+            if (!in(sa.configs, st.config)) return fail(why, "not one of the via's configs");
+            if (blocked(a.config, st.config, o, a.grasp, w)) return fail(why, "first leg blocked");
+            for (const ConfigConflict& cc : t_.config_conflicts)
+              if (cc.config == st.config && w.loc[cc.placed.object] == cc.placed.placement)
+                return fail(why, "via config conflict");
+            for (const RobotConflict& rc : t_.robot_conflicts) {
+              const int other = rc.config_a == st.config ? rc.config_b : rc.config_b == st.config ? rc.config_a : -1;
+              if (other >= 0 && w.conf[robot(other)] == other) return fail(why, "via robot conflict");
+            }
+            cost += t_.motionCost(a.config, st.config);
+            from = st.config;
+          }
+          for (int f : sa.del) w.fluent[f] = n.fluent[f] = false;
+          for (int f : sa.add) w.fluent[f] = n.fluent[f] = true;
+          cost += sa.cost;
+          if (blocked(from, b.config, o, a.grasp, w)) return fail(why, "second leg blocked");
+          cost += t_.motionCost(from, b.config) + b.cost;
+          n.conf[r1] = b.config;
+        } else if (st.handover < 0) {
           if (robot(b.config) != r1 || a.grasp != b.grasp) return fail(why, "place by another robot or grasp");
           if (blocked(a.config, b.config, o, a.grasp, w)) return fail(why, "transfer blocked");
           cost += t_.motionCost(a.config, b.config) + b.cost;
@@ -132,13 +160,8 @@ class Simulator {
       }
       case Kind::Symbolic: {
         const SymbolicAction& a = t_.symbolic_actions[st.symbolic];
-        for (const FluentValue& v : a.preconditions)
-          if (s.fluent[v.fluent] != v.value) return fail(why, "fluent precondition");
-        for (const std::vector<Placed>& any : a.placed_preconditions) {
-          bool ok = false;
-          for (const Placed& p : any) ok = ok || s.loc[p.object] == p.placement;
-          if (!ok) return fail(why, "placed precondition");
-        }
+        if (a.held_object >= 0) return fail(why, "a held-object action in a step of its own");
+        if (!preconditionsHold(a, s)) return fail(why, "precondition");
         if (a.configs.empty() != (st.config < 0)) return fail(why, "robot config mismatch");
         if (st.config >= 0) {
           if (!in(a.configs, st.config)) return fail(why, "not one of the action's configs");
@@ -171,6 +194,17 @@ class Simulator {
     return n;
   }
 
+  bool preconditionsHold(const SymbolicAction& a, const State& s) const {
+    for (const FluentValue& v : a.preconditions)
+      if (s.fluent[v.fluent] != v.value) return false;
+    for (const std::vector<Placed>& any : a.placed_preconditions) {
+      bool ok = false;
+      for (const Placed& p : any) ok = ok || s.loc[p.object] == p.placement;
+      if (!ok) return false;
+    }
+    return true;
+  }
+
   testing::AssertionResult check(const DiscretePlan& plan) const {
     State s = initial();
     double cost = 0;
@@ -199,6 +233,18 @@ class Simulator {
           st.place_access = b;
           st.handover = h;
           v.push_back(st);
+          if (h >= 0) continue;
+          for (std::size_t sa = 0; sa < t_.symbolic_actions.size(); ++sa) {
+            if (t_.symbolic_actions[sa].held_object != st.object) continue;
+            std::vector<int> cs = t_.symbolic_actions[sa].configs;
+            if (cs.empty()) cs.push_back(-1);
+            for (int c : cs) {
+              DiscreteStep via = st;
+              via.symbolic = static_cast<int>(sa);
+              via.config = c;
+              v.push_back(via);
+            }
+          }
         }
       }
     for (std::size_t q = 0; q < t_.pushes.size(); ++q) {
@@ -214,6 +260,7 @@ class Simulator {
       v.push_back(st);
     }
     for (std::size_t a = 0; a < t_.symbolic_actions.size(); ++a) {
+      if (t_.symbolic_actions[a].held_object >= 0) continue;
       std::vector<int> cs = t_.symbolic_actions[a].configs;
       if (cs.empty()) cs.push_back(-1);
       for (int c : cs) {
@@ -301,7 +348,7 @@ class Simulator {
       std::set<int> robots, objects;
       std::size_t n_robots = 0;
       for (const DiscreteStep& st : acts) {
-        if (st.kind == Kind::Symbolic) return fail(why, "a symbolic action among several acts");
+        if (st.kind == Kind::Symbolic || st.symbolic >= 0) return fail(why, "a symbolic action among several acts");
         for (int r : robotsOf(st)) robots.insert(r), ++n_robots;
         if (st.kind != Kind::Go && !objects.insert(st.object).second) return fail(why, "an object acts twice");
       }
@@ -687,7 +734,7 @@ TEST(MultiRobot, InvalidTasksThrow) {
 
 // Random small tasks with two robots, handovers, robot conflicts, fluents, symbolic actions and
 // blocks of every kind: Sat at k exactly when breadth-first search finds a plan of <= k steps.
-DiscreteTask randomTask(std::mt19937& rng) {
+DiscreteTask randomTask(std::mt19937& rng, bool held_actions = false) {
   auto coin = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
   auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
   Builder b;
@@ -729,6 +776,25 @@ DiscreteTask randomTask(std::mt19937& rng) {
     const int r = pick(2);
     for (int c = 0; c < b.t.num_configs; ++c)
       if (b.t.config_robot[c] == r && coin(0.3)) b.t.robots[r].goal_configs.push_back(c);
+  }
+  if (held_actions) {
+    // Actions while holding an object (at one of the holder's configurations, or at the pick).
+    if (n_fl == 0) b.fluent(false, 1);
+    const int fl = static_cast<int>(b.t.fluents.size());
+    for (int a = 0; a < 2; ++a) {
+      SymbolicAction s;
+      s.name = "h" + std::to_string(a);
+      s.held_object = pick(n_obj);
+      s.held_robot = pick(2);
+      for (int c = 0; c < b.t.num_configs; ++c)
+        if (b.t.config_robot[c] == s.held_robot && coin(0.3)) s.configs.push_back(c);
+      if (coin(0.4)) s.preconditions.push_back({pick(fl), coin(0.5)});
+      if (n_obj == 2 && coin(0.3)) s.placed_preconditions.push_back({{1 - s.held_object, 0}});
+      s.add = {pick(fl)};
+      if (coin(0.3)) s.del = {pick(fl)};
+      s.cost = 0.5;
+      b.t.symbolic_actions.push_back(s);
+    }
   }
   b.t.motion_cost.resize(static_cast<std::size_t>(b.t.num_configs) * b.t.num_configs);
   for (double& c : b.t.motion_cost) c = 0.1 * pick(5);
@@ -841,6 +907,68 @@ TEST(MultiRobot, RandomTasksAgreeWithBreadthFirstSearch) {
   EXPECT_GT(sat, 50);
   EXPECT_GT(unsat, 50);
   EXPECT_GT(with_handover_plans, 5);
+}
+
+// With actions that happen while holding an object (SymbolicAction::held_object): Sat exactly when
+// breadth-first search finds a plan, every plan valid, the cost bound ends at the cheapest plan,
+// in sequential and parallel steps.
+TEST(MultiRobot, RandomTasksWithHeldActionsAgreeWithTheSimulator) {
+  std::mt19937 rng(47);
+  int sat = 0, unsat = 0, via_plans = 0, optimal = 0, parallel_plans = 0;
+  for (int i = 0; i < 50; ++i) {
+    const DiscreteTask task = randomTask(rng, true);
+    const std::vector<MotionBlock> blocks = randomBlocks(task, rng, 4);
+    const Simulator sim(task, blocks);
+    const int depth = 4;
+    const int best = sim.shortest(depth);
+    for (bool counting : {true, false}) {
+      EncoderOptions opt;
+      opt.counting_bounds = counting;
+      Session r(task, opt);
+      for (const MotionBlock& b : blocks) r.enc->addMotionBlock(b);
+      for (int k = 0; k <= depth; ++k) {
+        SolveOutcome o = r.solve(k);
+        ASSERT_EQ(o.status == SolveStatus::Sat, best >= 0 && best <= k) << "task " << i << " k " << k;
+        if (o.status != SolveStatus::Sat) {
+          ++unsat;
+          continue;
+        }
+        ++sat;
+        ASSERT_TRUE(sim.check(o.plan)) << "task " << i << " k " << k;
+        for (const DiscreteStep& s : o.plan.steps) via_plans += s.kind == Kind::Move && s.symbolic >= 0 ? 1 : 0;
+        if (!counting || k > 3) continue;
+        for (int round = 0;; ++round) {
+          ASSERT_LT(round, 100) << "task " << i << ": the bound does not tighten";
+          const SolveOutcome next = r.enc->solveWithCostBelow(k, o.scaled_cost, later());
+          ASSERT_NE(next.status, SolveStatus::Timeout);
+          if (next.status == SolveStatus::Unsat) break;
+          ASSERT_TRUE(sim.check(next.plan)) << "task " << i << " k " << k << " round " << round;
+          o = next;
+        }
+        EXPECT_NEAR(o.plan.cost, sim.minCost(k), 1e-6) << "task " << i << " k " << k;
+        ++optimal;
+      }
+    }
+    EncoderOptions par;
+    par.parallel_robots = true;
+    Session r(task, par);
+    for (const MotionBlock& b : blocks) r.enc->addMotionBlock(b);
+    for (int k = 0; k <= depth; ++k) {
+      const SolveOutcome o = r.solve(k);
+      if (best >= 0 && best <= k) {
+        EXPECT_EQ(o.status, SolveStatus::Sat) << "task " << i << " k " << k << " (parallel)";
+      }
+      if (o.status != SolveStatus::Sat) continue;
+      EXPECT_TRUE(sim.checkParallel(o.plan, o.step_of)) << "task " << i << " k " << k << " (parallel)";
+      ++parallel_plans;
+    }
+  }
+  std::printf("[ info   ] %d sat, %d unsat, %d moves via a held action, %d cost optima, %d parallel plans\n", sat,
+              unsat, via_plans, optimal, parallel_plans);
+  EXPECT_GT(sat, 40);
+  EXPECT_GT(unsat, 40);
+  EXPECT_GT(via_plans, 10);
+  EXPECT_GT(optimal, 20);
 }
 
 // Parallel steps (EncoderOptions::parallel_robots). Robot 0 moves o0 from placement 0 to 1, robot

@@ -43,8 +43,10 @@ struct DiscreteStep {
   int pick_access = -1, place_access = -1;  // Move: indices into task.accesses
   int handover = -1;                        // Move: index into task.handovers, or -1
   int push = -1;                            // Push: index into task.pushes
-  int config = -1;                          // Go: target; Symbolic: where its robot stands (or -1)
-  int symbolic = -1;                        // Symbolic: index into task.symbolic_actions
+  // Go: target; Symbolic: where its robot stands (or -1); Move via a symbolic action: where the
+  // action happens (or -1: at the pick configuration).
+  int config = -1;
+  int symbolic = -1;  // Symbolic, and Move via a held-object action: index into task.symbolic_actions
 };
 
 struct DiscretePlan {

@@ -15,6 +15,9 @@
 //   Go(c): the robot of c transits to c (robot goals).
 //   Symbolic(s, c): a symbolic action (from PDDL): its robot transits to c (one of s.configs;
 //     no robot and no motion when s.configs is empty), then its effects on fluents apply.
+//   Move via s: a Move (no handover) during which symbolic action s with a held_object applies:
+//     pick, transfer to c (one of s.configs; none when s.configs is empty: at the pick config),
+//     s's effects, transfer on from c to a_place (planned in the state after s), place.
 // Frame axioms keep everything else. Conflicts and blockers are sets of literals that may not
 // hold together.
 //
@@ -126,6 +129,12 @@ struct SymbolicAction {
   std::vector<std::vector<Placed>> placed_preconditions;
   std::vector<int> add, del;  // fluents
   double cost = 0.0;
+  // (holding r o): the action happens inside a Move of held_object by robot held_robot, never
+  // in a step of its own: the robot picks the object, transfers it to one of `configs` (with
+  // `configs` empty, it acts at the pick configuration), the action applies (preconditions read
+  // before the step, effects after it), and the robot transfers the object on to its place.
+  int held_object = -1;
+  int held_robot = -1;  // index into robots (0 with the single-robot shorthand)
 };
 
 struct DiscreteTask {
