@@ -422,7 +422,12 @@ class MultiBuilder {
   // Each bound action: its robot's configurations inside all its regions (the graph's own, else
   // up to kSampled sampled ones on a grid, free with every conditional obstacle present so that
   // the robot never stands inside a closed door), and for each object-in precondition the
-  // object's placements inside the region. Actions with none are left out.
+  // object's placements inside the region. An action while holding an object (held_object) keeps
+  // only configurations where the robot can stand carrying it with one of its grasps, free of the
+  // static world and of every conditional obstacle (the graph's own first, else sampled ones): a
+  // configuration where the carried object is in a wall for every grasp is useless. Actions with
+  // none are left out, and so are
+  // actions holding an object their robot cannot carry (too few hands).
   void addSymbolicActions(MultiRobotGraph& g) {
     constexpr int kSampled = 4;
     constexpr double kGrid_m = 0.1, kSpacing_m = 0.3;
@@ -431,6 +436,16 @@ class MultiBuilder {
       SymbolicAction sa = b.action;
       sa.configs.clear();
       sa.placed_preconditions.clear();
+      sa.held_object = b.held_object;  // the task's objects and robots are the problem's
+      sa.held_robot = b.held_object >= 0 ? b.held_robot : -1;
+      if (b.held_object >= 0 && static_cast<int>(p_.objects[b.held_object].hands) > p_.robots[b.held_robot].hands) continue;
+      auto carriable = [&](const PlanarConfig& q) {
+        if (b.held_object < 0) return true;
+        const RobotGraph& rg = g.robots[b.robot];
+        for (std::size_t k = 0; k < rg.grasps[b.held_object].size(); ++k)
+          if (rg.planner->isValid(q, rg.conditional_body, g.carried(b.robot, b.held_object, static_cast<int>(k)))) return true;
+        return false;
+      };
       bool ok = true;
       for (const auto& [object, region] : b.object_in) {
         std::vector<Placed> in;
@@ -448,7 +463,7 @@ class MultiBuilder {
           return true;
         };
         for (int c = 0; c < g.task.num_configs; ++c)
-          if (g.robotOf(c) == b.robot && inside(g.configs[c].q.head<2>())) sa.configs.push_back(c);
+          if (g.robotOf(c) == b.robot && inside(g.configs[c].q.head<2>()) && carriable(g.configs[c].q)) sa.configs.push_back(c);
         if (sa.configs.empty()) {
           const RobotGraph& rg = g.robots[b.robot];
           const std::vector<Vector2d>& poly = p_.regions[b.robot_regions.front()].polygon_W_m;
@@ -469,7 +484,7 @@ class MultiBuilder {
             if (static_cast<int>(kept.size()) >= kSampled) break;
             bool far = true;
             for (const Vector2d& k : kept) far = far && (k - q.head<2>()).norm() >= kSpacing_m - 1e-9;
-            if (!far || !rg.planner->isValid(q, rg.conditional_body, std::nullopt)) continue;
+            if (!far || !rg.planner->isValid(q, rg.conditional_body, std::nullopt) || !carriable(q)) continue;
             kept.push_back(q.head<2>());
             sa.configs.push_back(addConfig(g, b.robot, q, "symbolic " + sa.name));
           }

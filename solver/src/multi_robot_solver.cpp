@@ -223,8 +223,18 @@ class MultiRefiner {
         const encoder::Access& a = t.accesses[step.pick_access];
         const encoder::Access& b = t.accesses[step.place_access];
         const int r1 = g_.robotOf(a.config);
+        if (step.handover >= 0 && step.symbolic >= 0)
+          throw std::logic_error("a Move via a held-object action with a handover, which the encoder never offers");
         motion(conf[r1], a.config, loc, conf, -1, -1, -1, deadline, out);
-        if (step.handover < 0) {
+        if (step.handover < 0 && step.symbolic >= 0) {
+          // Via a held-object action: leg 1 to where it happens (none at the pick config) in the
+          // scene before the step, its effects, leg 2 in the scene after them.
+          const int via = step.config >= 0 ? step.config : a.config;
+          if (step.config >= 0) motion(a.config, via, loc, conf, a.object, a.grasp, -1, deadline, out);
+          applyEffects(t.symbolic_actions[step.symbolic]);
+          motion(via, b.config, loc, conf, a.object, a.grasp, -1, deadline, out);
+          conf[r1] = b.config;
+        } else if (step.handover < 0) {
           motion(a.config, b.config, loc, conf, a.object, a.grasp, -1, deadline, out);
           conf[r1] = b.config;
         } else {
@@ -248,9 +258,7 @@ class MultiRefiner {
           motion(conf[r], step.config, loc, conf, -1, -1, -1, deadline, out);
           conf[r] = step.config;
         }
-        const encoder::SymbolicAction& sa = t.symbolic_actions[step.symbolic];
-        for (int f : sa.del) fluents_[f] = false;
-        for (int f : sa.add) fluents_[f] = true;
+        applyEffects(t.symbolic_actions[step.symbolic]);
       } else {
         throw std::logic_error("a multi-robot plan has a push step, which the graph never offers");
       }
@@ -260,6 +268,11 @@ class MultiRefiner {
   }
 
  private:
+  void applyEffects(const encoder::SymbolicAction& sa) {
+    for (int f : sa.del) fluents_[f] = false;
+    for (int f : sa.add) fluents_[f] = true;
+  }
+
   // The robots and object of another act of the same parallel step, before and after it.
   void addBothStates(const DiscreteStep& other) {
     const encoder::DiscreteTask& t = g_.task;
@@ -405,7 +418,25 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
     actions.push_back(pick);
     int last_config = a.config;  // of the robot that places
     const placement_graph::GraspInfo* place_grasp = &grasp;
-    if (step.handover < 0) {
+    if (step.handover < 0 && step.symbolic >= 0) {
+      // Via a held-object action: transfer to where it happens, the action, transfer on.
+      const int via = step.config >= 0 ? step.config : a.config;
+      if (step.config >= 0)
+        actions.push_back(
+            carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q), pick));
+      PlanAction s;
+      s.type = ActionType::Symbolic;
+      s.step = step_no;
+      s.symbolic = t.symbolic_actions[step.symbolic].name;
+      s.cost = t.symbolic_actions[step.symbolic].cost;
+      s.robot = pick.robot;
+      s.base = g.configs[via].q;
+      s.object = pick.object;  // plan.json "holding"
+      actions.push_back(s);
+      actions.push_back(
+          carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[via].q), pick));
+      conf[r1] = b.config;
+    } else if (step.handover < 0) {
       actions.push_back(
           carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q), pick));
       conf[r1] = b.config;

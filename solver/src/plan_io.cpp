@@ -69,6 +69,7 @@ ojson actionToJson(const PlanAction& a, std::size_t index) {
   j["robot"] = a.robot;
   if (a.type == ActionType::Handover) j["giver"] = a.giver;
   if (a.type == ActionType::Symbolic) j["action"] = a.symbolic;
+  if (a.type == ActionType::Symbolic && !a.object.empty()) j["holding"] = a.object;  // while carrying it
   if (f.object) j["object"] = a.object;
   if (f.grasp) j["grasp"] = a.grasp;
   if (f.placement) j["placement"] = a.placement;
@@ -345,6 +346,8 @@ PlanAction readAction(const Reader& r, const json& j, std::size_t index) {
   if (a.type == ActionType::Symbolic) {
     known.insert("action");
     a.symbolic = r.string(j, "action", where);
+    known.insert("holding");
+    if (j.contains("holding")) a.object = r.string(j, "holding", where);
   }
   a.cost = r.number(j, "cost", where);
   if (optional(f.object, "object")) a.object = r.string(j, "object", where);
@@ -671,6 +674,7 @@ std::string planToText(const Plan& plan) {
         break;
       case ActionType::Symbolic:
         line << a.symbolic;
+        if (!a.object.empty()) line << " holding " << a.object;
         if (!a.robot.empty()) line << " at base " << xyt(a.base);
         break;
       case ActionType::Push:

@@ -272,10 +272,10 @@ class Binder {
         return;
       case pddl::Formula::Kind::Atom:
       case pddl::Formula::Kind::Equal:
-        if (f.kind == pddl::Formula::Kind::Atom && (f.predicate == holding_ && holding_ >= 0))
+        if (negated && f.kind == pddl::Formula::Kind::Atom && f.predicate == holding_)
           failDomain(f.loc, "action " + a.name +
-                                ": holding never holds at the start of a step (each of weave's macro steps picks an object and "
-                                "puts it down again), so it cannot be a precondition");
+                                ": a negated holding is not bound to geometry (an action that needs a free hand is planned "
+                                "between steps, where no robot holds anything)");
         if (negated && f.kind == pddl::Formula::Kind::Atom && geometric(f.predicate))
           failDomain(f.loc, "action " + a.name + ": a negated " + d_.predicates[f.predicate].name +
                                 " (a robot or object anywhere but a region) is not bound to geometry");
@@ -288,12 +288,51 @@ class Binder {
     }
   }
 
+  std::string termName(const pddl::Action& a, const pddl::Term& t) const {
+    return t.is_var ? a.params[t.index].name : d_.constants[t.index];
+  }
+  static bool sameTerm(const pddl::Term& x, const pddl::Term& y) { return x.is_var == y.is_var && x.index == y.index; }
+
+  // (holding ?r ?o), checked on the lifted action: at most one, its robot is the action's robot
+  // (the robot term of every robot-in), and ?o can be a movable object of the problem.
+  void checkHolding(const pddl::Action& a, const std::vector<std::pair<const pddl::Formula*, bool>>& lits) const {
+    if (holding_ < 0) return;
+    const pddl::Formula* held = nullptr;
+    for (const auto& [f, positive] : lits) {
+      if (f->kind != pddl::Formula::Kind::Atom || f->predicate != holding_) continue;
+      if (held)
+        failDomain(f->loc, "action " + a.name + ": two holding literals; a bound action holds at most one object (it " +
+                               "happens while its robot carries that object)");
+      held = f;
+    }
+    if (!held) return;
+    const pddl::Term &r = held->args[0], &o = held->args[1];
+    for (const auto& [f, positive] : lits)
+      if (f->kind == pddl::Formula::Kind::Atom && f->predicate == robot_in_ && !sameTerm(f->args[0], r))
+        failDomain(held->loc, "action " + a.name + ": holding names " + termName(a, r) + " but the action's robot (of robot-in) is " +
+                                  termName(a, f->args[0]) + "; only the action's own robot can hold the object");
+    if (!r.is_var && entities_[r.index].kind != Kind::Robot)
+      failDomain(held->loc, "action " + a.name + ": holding " + termName(a, r) + ": " + termName(a, r) + " is not a robot of the problem");
+    if (!o.is_var) {
+      if (entities_[o.index].kind != Kind::Object)
+        failDomain(held->loc, "action " + a.name + ": holding " + termName(a, o) + ": " + termName(a, o) +
+                                  " is not a movable object of the problem");
+      return;
+    }
+    const int type = a.params[o.index].type;
+    for (const Entity& e : entities_)
+      if (e.kind == Kind::Object && d_.isSubtype(e.type, type)) return;
+    failDomain(held->loc, "action " + a.name + ": holding " + termName(a, o) + " - " + d_.types[type].name + ": no movable object of " +
+                              "the problem is a " + d_.types[type].name);
+  }
+
   // Every action over every typed tuple of entities; a tuple is kept when its static literals hold
   // and its geometric ones name a robot (object) and a region.
   void groundActions() {
     for (const pddl::Action& a : d_.actions) {
       std::vector<std::pair<const pddl::Formula*, bool>> lits;
       literals(a, a.precondition, false, lits);
+      checkHolding(a, lits);
       for (const pddl::Effect& e : a.effects)
         if (!e.vars.empty() || e.condition.kind != pddl::Formula::Kind::True)
           failDomain(e.loc, "action " + a.name + ": bound actions take unconditional effects (no when, no forall)");
@@ -346,12 +385,26 @@ class Binder {
         b.object_in.push_back({o.index, g.index});
         continue;
       }
+      if (f->predicate == holding_) {
+        const Entity &r = entities_[vals[0]], &o = entities_[vals[1]];
+        if (r.kind != Kind::Robot || o.kind != Kind::Object) return;  // never holds
+        b.held_robot = r.index;
+        b.held_object = o.index;
+        continue;
+      }
       const std::string name = atomName(f->predicate, vals);
       if (!dynamic_[f->predicate]) {
         if ((init_.count(name) > 0) != positive) return;
         continue;
       }
       pre.push_back({fluent(name), positive});
+    }
+    if (b.held_object >= 0) {
+      if (b.robot >= 0 && b.robot != b.held_robot) return;  // checkHolding makes them one term
+      b.robot = b.held_robot;
+      // The held object is in the hand, never resting in a region.
+      for (const auto& [o, g] : b.object_in)
+        if (o == b.held_object) return;
     }
     // Contradictory fluent preconditions: never applicable.
     for (const FluentValue& x : pre)

@@ -144,11 +144,20 @@ class Validator {
 
   // A PDDL action bound to geometry (docs/symbolic-actions.md): its robot stands at `base`, inside
   // every region of its robot-in preconditions; every object of an object-in precondition rests
-  // in its region (not in a hand); its fluent preconditions hold. Deletes, then adds; an obstacle
-  // that appears may not collide with anything.
+  // in its region (not in a hand); with (holding r o), r holds o; its fluent preconditions hold.
+  // Deletes, then adds; an obstacle that appears may not collide with anything.
   std::optional<Violation> applySymbolic(const PlanAction& a) {
     const placement_graph::BoundSymbolicAction* b = binding_.findAction(a.symbolic);
     if (!b) return Violation{"unknown symbolic action '" + a.symbolic + "' (not a ground action of the problem's PDDL domain)"};
+    // (holding r o): its robot carries that object right now (between a pick and its place).
+    const std::string held = b->held_object >= 0 ? p_.objects[b->held_object].name : std::string();
+    if (b->held_object >= 0 && robots_[b->held_robot].held != b->held_object)
+      return Violation{"precondition (holding " + p_.robots[b->held_robot].name + " " + held + ") does not hold: " +
+                       p_.robots[b->held_robot].name +
+                       (robots_[b->held_robot].held < 0 ? " holds nothing" : " holds " + p_.objects[robots_[b->held_robot].held].name)};
+    if (!a.object.empty() && a.object != held)
+      return Violation{"the plan says it holds '" + a.object + "' but " + a.symbolic +
+                       (held.empty() ? " holds nothing" : " holds " + held)};
     if (b->robot >= 0) {
       const int r = robotIndex(a.robot);
       if (r != b->robot) return Violation{a.symbolic + " is done by " + p_.robots[b->robot].name + ", not by '" + a.robot + "'"};

@@ -33,3 +33,18 @@ weave_add_test(parallel_steps_tests
 add_test(NAME cli.solve.parallel.two_robots
          COMMAND sh -c "dir=$(mktemp -d) && \"$0\" solve \"$1\" --parallel --seed 1 --time-limit 120 -o \"$dir/plan.json\" > \"$dir/out\" && grep -q '^plan found: .* in 2 steps' \"$dir/out\" && \"$0\" validate \"$1\" \"$dir/plan.json\" | grep -q '^valid'; rc=$?; rm -rf \"$dir\"; exit $rc"
                  $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/tidyup/two_robots.yaml)
+# (holding ?r ?o) in bound actions: a PDDL action inside the Move of the object it holds
+# (docs/symbolic-actions.md): the scan on the way to the goal, the door opened by the robot that
+# carries the box. Solve and validate (expect_solve.sh), and the plan's text has the symbolic
+# action between the pick of flat_box and its place, by the robot that picked it, holding it.
+weave_add_test(holding_tests
+  SOURCES solver/holding_test.cpp
+  DEPS weave_solver)
+foreach(example problem3_scan problem3_door_holding)
+  add_test(NAME cli.solve.forklift.${example}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                   ${PROJECT_SOURCE_DIR}/examples/forklift/${example}.yaml 0)
+  add_test(NAME cli.solve.forklift.${example}.symbolic_while_holding
+           COMMAND sh -c "\"$0\" solve \"$1\" --seed 1 --time-limit 120 | awk '$4 == \"pick\" && $6 == \"flat_box\" { r = $5; s = 0; p = 1 } $4 == \"symbolic\" && p && $5 == r && / holding flat_box / { s = 1 } $4 == \"place\" && $6 == \"flat_box\" { if (p && s && $5 == r) ok = 1; p = 0 } END { exit !ok }'"
+                   $<TARGET_FILE:weave> ${PROJECT_SOURCE_DIR}/examples/forklift/${example}.yaml)
+endforeach()

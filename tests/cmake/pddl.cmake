@@ -62,6 +62,6 @@ add_test(NAME pddl_cli.validate_missing_plan
 add_test(NAME pddl_solve.parallel
          COMMAND ${pddl_cli}/expect_pddl_solve.sh $<TARGET_FILE:weave> ${pddl_data}/gripper/domain.pddl
                  ${pddl_data}/gripper/four-balls.pddl 0 "plan found: 11 actions in 7 parallel steps" --parallel)
-add_test(NAME pddl_cli.parallel_needs_pddl
+add_test(NAME pddl_cli.parallel_needs_several_robots_or_pddl
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh 2 $<TARGET_FILE:weave> solve --parallel
                  ${PROJECT_SOURCE_DIR}/examples/tidyup/scenario1_n1.yaml)

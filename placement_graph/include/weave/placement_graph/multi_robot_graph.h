@@ -19,8 +19,9 @@
 //
 // Symbolic actions (PDDL actions bound to geometry, docs/symbolic-actions.md) come in as a
 // SymbolicLayer, built by the solver's binding (solver/symbolic_binding.h): the graph gives each
-// action the configurations of its robot inside its regions (those it has, else sampled ones) and
-// the placements inside the regions of its object-in preconditions; obstacles bound to a fluent
+// action the configurations of its robot inside its regions (those it has, else sampled ones; for
+// an action while holding an object, only those where the robot can carry it) and the placements
+// inside the regions of its object-in preconditions; obstacles bound to a fluent
 // are not part of the static world but one body per planner (RobotGraph::conditional_body),
 // present in a motion query exactly while the fluent says so.
 #pragma once
@@ -51,6 +52,10 @@ struct BoundSymbolicAction {
   int robot = -1;         // problem robot whose base must be in every robot_regions (-1: none)
   std::vector<int> robot_regions;             // problem region indices
   std::vector<std::pair<int, int>> object_in;  // (problem object, region): the object in the region
+  // (holding r o): the action happens while robot held_robot (== robot) carries problem object
+  // held_object, inside a Move of it (SymbolicAction::held_object); -1: no holding.
+  int held_object = -1;
+  int held_robot = -1;
 };
 
 // Problem obstacle `obstacle` is absent exactly while fluent absent_when.fluent has

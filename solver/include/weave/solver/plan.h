@@ -46,7 +46,7 @@ struct PlanAction {
   // X_BO; the object is at X_WO, where the giver holds it (docs/multi-robot.md).
   std::string giver;
   std::string symbolic;  // symbolic: the ground PDDL action, "(open-door forklift_a door_area)"
-  std::string object;                  // pick, transfer, place, push
+  std::string object;                  // pick, transfer, place, push; symbolic: held ("holding")
   std::string grasp;                   // pick, transfer, place
   std::string placement;               // place, push: label of the placement
   Isometry3d X_BO = Isometry3d::Identity();         // pick, transfer, place: carried pose

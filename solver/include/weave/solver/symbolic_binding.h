@@ -2,8 +2,8 @@
 // (`pddl:`), whose actions combine with weave's built-in geometric actions. This reads the domain,
 // binds its objects to the problem's robots, objects and regions (plus the domain's constants),
 // grounds its actions and turns them into what the placement graph and the encoder use: fluents,
-// symbolic actions with geometric preconditions (robot-in, object-in) and obstacles that exist
-// only while a fact is false (`present_unless`).
+// symbolic actions with geometric preconditions (robot-in, object-in, holding) and obstacles that
+// exist only while a fact is false (`present_unless`).
 //
 //   weave::SymbolicBinding b = weave::bindSymbolic(problem);  // throws ProblemError (file:line)
 //   if (!b.layer.empty()) graph = buildMultiRobotGraph(problem, options, {}, deadline, &b.layer);
@@ -43,9 +43,11 @@ struct SymbolicBinding {
 // Empty when the problem names no PDDL domain (then init facts, present_unless and fact goals are
 // errors). Throws ProblemError naming the problem or domain file, line and column: an unknown
 // predicate, object or type; a wrong number of arguments; a geometric predicate in an effect, in
-// init or negated; `holding` (it never holds between weave's macro steps); an obstacle bound to
-// an unknown fact; preconditions or effects outside the bound subset (a conjunction of literals,
-// unconditional effects).
+// init, a fact goal or present_unless, or negated; two holding literals in one action, holding by
+// a robot other than the action's (of robot-in), holding something that is no movable object; an
+// obstacle bound to an unknown fact; preconditions or effects outside the bound subset (a
+// conjunction of literals, unconditional effects). An action with (holding ?r ?o) gets
+// BoundSymbolicAction::held_object/held_robot and its robot is ?r.
 SymbolicBinding bindSymbolic(const Problem& problem);
 
 // Does the problem use the symbolic layer (a PDDL domain, init facts, an obstacle bound to a
