@@ -1,5 +1,6 @@
-// The Panda table-top benchmark (issue 6): Sussman, blocks world 4-8, Towers of Hanoi 3-5 and
-// benchmark problem 2 (examples/panda_table), each over several seeds with a random variation of
+// The Panda table-top benchmark (issue 6): Sussman, blocks world 4-8, Towers of Hanoi 3-5,
+// benchmark problem 2 and the stacks of different heights (mixed_heights_tower, _sussman;
+// examples/panda_table), each over several seeds with a random variation of
 // the initial geometry. Seed s moves every initial stack, and every rod with its peg region and
 // the discs on it, by up to --jitter-m in x and y and turns it by up to --jitter-rad about its
 // axis (uniform, std::mt19937 seeded with s and the problem's name); the solver runs with seed s.
@@ -127,7 +128,8 @@ int main(int argc, char** argv) {
   double time_limit_s = 120, jitter_m = 0.02, jitter_rad = 0.05;
   bool levels = false, smooth = false;
   std::vector<std::string> names = {"sussman", "blocks4", "blocks5", "blocks6", "blocks7", "blocks8",
-                                    "hanoi3",  "hanoi4",  "hanoi5",  "problem2"};
+                                    "hanoi3",  "hanoi4",  "hanoi5",  "problem2", "mixed_heights_tower",
+                                    "mixed_heights_sussman"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {

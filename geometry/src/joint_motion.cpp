@@ -111,15 +111,22 @@ class Engine {
       if (d < 0 || d >= model_.numDofs())
         throw GeometryError("JointMotionPlanner: robot '" + model_.name() + "' has no dof " +
                             std::to_string(d));
-      if (!std::isfinite(model_.lowerLimits()[d]) || !std::isfinite(model_.upperLimits()[d]))
+      auto bound = [&](const Eigen::VectorXd& model, const Eigen::VectorXd& given) {
+        if (std::isfinite(model[d]) || given.size() != model_.numDofs()) return model[d];
+        return given[d];
+      };
+      const double lo = bound(model_.lowerLimits(), options.lower_bounds);
+      const double hi = bound(model_.upperLimits(), options.upper_bounds);
+      if (!std::isfinite(lo) || !std::isfinite(hi))
         throw GeometryError("JointMotionPlanner: dof '" + model_.dofNames()[d] +
                             "' has no finite limits");
+      if (!(lo < hi) && (lo != model_.lowerLimits()[d] || hi != model_.upperLimits()[d]))
+        throw GeometryError("JointMotionPlanner: dof '" + model_.dofNames()[d] +
+                            "' has empty bounds in the planner's options");
+      lo_.push_back(lo);
+      hi_.push_back(hi);
     }
     dofs_ = dofs;
-    for (int d : dofs_) {
-      lo_.push_back(model_.lowerLimits()[d]);
-      hi_.push_back(model_.upperLimits()[d]);
-    }
     allowCoupledFingers(scene_, robot_);
     if (ompl::msg::getLogLevel() < ompl::msg::LOG_WARN) ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -16,6 +17,8 @@ namespace weave::placement_graph {
 namespace {
 
 using geometry::BodyId;
+
+constexpr std::size_t kMaxSums = 4096;  // enumerated stack sums per object (levelOffsets)
 
 double yawOf(const Isometry3d& X) { return std::atan2(X.linear()(1, 0), X.linear()(0, 0)); }
 
@@ -63,7 +66,7 @@ class ArmBuilder {
     int needed = 0;
     for (std::size_t o = 0; o < p_.objects.size(); ++o) needed = std::max({needed, chain_level_[o] + 1, initial_level_[o] + 1});
     levels_ = std::min(levels_, needed + 1);
-    g.levels = levels_;
+    levelOffsets(g);
     g.task.robot_hands = 1;
     g.configs.push_back({robot.q_start, "start"});
     g.task.num_configs = 1;
@@ -87,7 +90,8 @@ class ArmBuilder {
   }
 
  private:
-  // The box every stacked object shares, the number of levels, and each object's chain level.
+  // Each object's chain position (0: the bottom of an 'on' chain), its height, and the number
+  // of objects a stack may hold (levels_; 1 when nothing stacks).
   bool stackLevels(ArmGraph& g) {
     const int n = static_cast<int>(p_.objects.size());
     chain_level_.assign(n, -1);
@@ -124,24 +128,22 @@ class ArmBuilder {
         return false;
       }
     }
-    // Levels are heights: stacked objects share one height (and are centered on their frame in
-    // z); their footprints may differ. half_ is the largest half footprint and the common half height.
-    const geometry::Aabb b0 = geometry::boundsOf(p_.objects[0].shape, Isometry3d::Identity());
-    half_ = (b0.max_m - b0.min_m) / 2;
-    for (const Object& o : p_.objects) {
-      const geometry::Aabb b = geometry::boundsOf(o.shape, Isometry3d::Identity());
-      half_.head<2>() = half_.head<2>().cwiseMax((b.max_m - b.min_m).head<2>() / 2);
-      if (std::abs(b.min_m.z() - b0.min_m.z()) > 1e-9 || std::abs(b.max_m.z() - b0.max_m.z()) > 1e-9) {
-        if (stacking)
-          throw UnsupportedProblem("stacking needs objects of one height (z extent); '" + o.name + "' differs from '" +
-                                   p_.objects[0].name + "'");
-        same_heights_ = false;
-      }
+    // Heights may differ (a placement's height is a sum of the heights below it, see
+    // levelOffsets); spots are spaced for the largest footprint. half_: the largest half extents.
+    height_.assign(n, 0.0);
+    bottom_O_.assign(n, 0.0);
+    double min_height = std::numeric_limits<double>::infinity();
+    for (int o = 0; o < n; ++o) {
+      const geometry::Aabb b = geometry::boundsOf(p_.objects[o].shape, Isometry3d::Identity());
+      height_[o] = b.max_m.z() - b.min_m.z();
+      bottom_O_[o] = b.min_m.z();
+      half_ = half_.cwiseMax((b.max_m - b.min_m) / 2);
+      min_height = std::min(min_height, height_[o]);
     }
     for (const Object& o : p_.objects)
-      if (geometry::boundsOf(o.shape, o.X_WO_initial).min_m.z() > supportZ(o.X_WO_initial.translation().head<2>()) + 0.5 * half_.z())
+      if (geometry::boundsOf(o.shape, o.X_WO_initial).min_m.z() > supportZ(o.X_WO_initial.translation().head<2>()) + 0.25 * min_height)
         stacking = true;
-    levels_ = stacking && same_heights_ ? std::min<int>(n, options_.max_levels) : 1;
+    levels_ = stacking ? std::min<int>(n, options_.max_levels) : 1;
     for (int a = 0; a < n; ++a)
       if (chain_level_[a] >= levels_) {
         g.infeasible_reason = "the tower of object '" + p_.objects[a].name + "' needs more than " +
@@ -149,6 +151,102 @@ class ArmBuilder {
         return false;
       }
     return true;
+  }
+
+  // The distinct bottom heights of placements above a spot's lowest one (ArmGraph::level_offset_m):
+  // an object's offsets are sums of (height + rest gap) of other objects that can stand below it
+  // in a stack of at most levels_ objects, at most max_stack_heights of them per object: first
+  // 0, its chain offset (the exact height of its 'on' goal) and its initial offset, then standing
+  // on another object at that object's chain or initial offset, then the rest by the fewest
+  // objects below and the lowest sum. Sums within height_tolerance_m of one another are one
+  // offset, the first one met (the chain and initial offsets first, so those stay exact).
+  void levelOffsets(ArmGraph& g) {
+    const int n = static_cast<int>(p_.objects.size());
+    const double gap = options_.rest_gap_m, tol = options_.height_tolerance_m;
+    std::vector<double> reps;
+    auto rep = [&](double v) {
+      int best = -1;
+      for (std::size_t i = 0; i < reps.size(); ++i)
+        if (std::abs(reps[i] - v) <= tol && (best < 0 || std::abs(reps[i] - v) < std::abs(reps[best] - v))) best = static_cast<int>(i);
+      if (best >= 0) return best;
+      reps.push_back(v);
+      return static_cast<int>(reps.size()) - 1;
+    };
+    // Chain offsets: the heights of the objects below in the goal chain.
+    std::vector<double> chain_offset(n, -1.0);
+    for (int a = 0; a < n; ++a) {
+      if (chain_level_[a] < 0) continue;
+      double z = 0;
+      for (int x = on_target_[a]; x >= 0; x = on_target_[x]) z += height_[x] + gap;
+      chain_offset[a] = z;
+    }
+    std::vector<int> chain_rep(n, -1), initial_rep(n, -1);
+    rep(0.0);
+    for (int o = 0; o < n; ++o) {
+      if (chain_offset[o] >= 0) chain_rep[o] = rep(chain_offset[o]);
+      initial_rep[o] = rep(initial_offset_[o]);
+    }
+    std::vector<std::vector<int>> allowed(n);  // per object: representative indices
+    for (int o = 0; o < n; ++o) {
+      // Every sum of up to levels_ - 1 other objects' pitches (objects of one pitch are one
+      // class), with its fewest objects.
+      std::vector<std::pair<double, int>> classes;  // pitch, how many objects
+      for (int x = 0; x < n; ++x) {
+        if (x == o) continue;
+        const double pitch = height_[x] + gap;
+        auto it = std::find_if(classes.begin(), classes.end(), [&](const auto& c) { return std::abs(c.first - pitch) <= 1e-9; });
+        if (it == classes.end()) classes.push_back({pitch, 1});
+        else ++it->second;
+      }
+      std::vector<std::pair<int, double>> sums;  // (objects below, offset)
+      std::function<void(std::size_t, int, double)> enumerate = [&](std::size_t c, int count, double z) {
+        if (sums.size() >= kMaxSums) return;
+        if (c == classes.size()) {
+          sums.push_back({count, z});
+          return;
+        }
+        for (int k = 0; k <= classes[c].second && count + k <= levels_ - 1; ++k) enumerate(c + 1, count + k, z + k * classes[c].first);
+      };
+      enumerate(0, 0, 0.0);
+      std::stable_sort(sums.begin(), sums.end());
+      auto reachable = [&](double v) {
+        return std::any_of(sums.begin(), sums.end(), [&](const auto& s) { return std::abs(s.second - v) <= tol; });
+      };
+      std::vector<int>& mine = allowed[o];
+      auto take = [&](double v, bool forced) {
+        if (!forced && static_cast<int>(mine.size()) >= options_.max_stack_heights) return;
+        const int r = rep(v);
+        if (std::find(mine.begin(), mine.end(), r) == mine.end()) mine.push_back(r);
+      };
+      take(0.0, true);
+      if (chain_rep[o] >= 0) take(reps[chain_rep[o]], true);
+      take(reps[initial_rep[o]], true);
+      for (int x = 0; x < n; ++x) {
+        if (x == o) continue;
+        for (int r : {chain_rep[x], initial_rep[x]})
+          if (r >= 0 && reachable(reps[r] + height_[x] + gap)) take(reps[r] + height_[x] + gap, false);
+      }
+      for (const auto& s : sums) take(s.second, false);
+    }
+    // Levels: the representatives in increasing height.
+    std::vector<int> order(reps.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return reps[a] < reps[b]; });
+    std::vector<int> level_of(reps.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      level_of[order[k]] = static_cast<int>(k);
+      g.level_offset_m.push_back(reps[order[k]]);
+    }
+    chain_k_.assign(n, -1);
+    initial_k_.assign(n, 0);
+    allowed_levels_.assign(n, {});
+    for (int o = 0; o < n; ++o) {
+      if (chain_rep[o] >= 0) chain_k_[o] = level_of[chain_rep[o]];
+      initial_k_[o] = level_of[initial_rep[o]];
+      for (int r : allowed[o]) allowed_levels_[o].push_back(level_of[r]);
+      std::sort(allowed_levels_[o].begin(), allowed_levels_[o].end());
+    }
+    g.levels = static_cast<int>(g.level_offset_m.size());
   }
 
   // Height of the highest support region or obstacle top under p (0: the floor).
@@ -170,8 +268,6 @@ class ArmBuilder {
     return -1;
   }
 
-  double levelPitch() const { return 2 * half_.z() + options_.rest_gap_m; }
-
   bool overlapsSpot(const Vector2d& xy) const {
     const double min_d = 2 * half_.head<2>().norm() + options_.spot_gap_m / 2;
     for (const Spot& s : spots_)
@@ -188,17 +284,23 @@ class ArmBuilder {
     });
     initial_spot_.assign(p_.objects.size(), -1);
     initial_level_.assign(p_.objects.size(), 0);
+    initial_offset_.assign(p_.objects.size(), 0.0);
     for (int o : order) {
       const Isometry3d& X = p_.objects[o].X_WO_initial;
       const Vector2d xy = X.translation().head<2>();
+      const double bottom_z = geometry::boundsOf(p_.objects[o].shape, X).min_m.z();
       int on = -1;
       for (int b : order)
-        if (b != o && initial_spot_[b] >= 0 && same_heights_ && (spots_[initial_spot_[b]].xy_m - xy).norm() < 0.25 * half_.x() &&
-            std::abs(X.translation().z() - p_.objects[b].X_WO_initial.translation().z() - levelPitch()) < kRestTolerance_m)
+        if (b != o && initial_spot_[b] >= 0 && (spots_[initial_spot_[b]].xy_m - xy).norm() < 0.25 * half_.x() &&
+            std::abs(bottom_z - geometry::boundsOf(p_.objects[b].shape, p_.objects[b].X_WO_initial).max_m.z() - options_.rest_gap_m) <
+                kRestTolerance_m)
           on = b;
+      // On another object: the nominal offset of the placement it starts at is the stack below
+      // it (its pose stays the initial pose).
       if (on >= 0) {
         initial_spot_[o] = initial_spot_[on];
         initial_level_[o] = initial_level_[on] + 1;
+        initial_offset_[o] = initial_offset_[on] + height_[on] + options_.rest_gap_m;
         continue;
       }
       initial_spot_[o] = static_cast<int>(spots_.size());
@@ -323,9 +425,8 @@ class ArmBuilder {
   }
 
   // Object o's frame need not be at its middle (the benchmark's meshes start at their bottom).
-  Isometry3d spotPose(int o, const Spot& s, int level) const {
-    const double bottom_O = geometry::boundsOf(p_.objects[o].shape, Isometry3d::Identity()).min_m.z();
-    const double z = s.surface_z_m + options_.rest_gap_m - bottom_O + level * levelPitch();
+  Isometry3d spotPose(int o, const Spot& s, double offset_m) const {
+    const double z = s.surface_z_m + options_.rest_gap_m - bottom_O_[o] + offset_m;
     return geometry::poseFromXyzRpy({s.xy_m.x(), s.xy_m.y(), z}, {0, 0, s.yaw_rad});
   }
 
@@ -361,7 +462,7 @@ class ArmBuilder {
 
   // Object o has an 'on' goal, starts at its chain level, and does not start on its goal support.
   bool startsOffGoalSupport(int o) const {
-    if (on_target_[o] < 0 || initial_level_[o] != chain_level_[o]) return false;
+    if (on_target_[o] < 0 || initial_k_[o] != chain_k_[o]) return false;
     const Object& b = p_.objects[on_target_[o]];
     return !objectOn(p_.objects[o], p_.objects[o].X_WO_initial, b, b.X_WO_initial);
   }
@@ -369,10 +470,10 @@ class ArmBuilder {
   void makePlacements(ArmGraph& g, int o) {
     ArmObjectGraph& og = g.objects[o];
     for (std::size_t s = 0; s < spots_.size(); ++s)
-      for (int k = 0; k < levels_; ++k) {
-        const bool initial = initial_spot_[o] == static_cast<int>(s) && initial_level_[o] == k;
+      for (int k : allowed_levels_[o]) {
+        const bool initial = initial_spot_[o] == static_cast<int>(s) && initial_k_[o] == k;
         ArmPlacement pl;
-        pl.X_WO = initial ? p_.objects[o].X_WO_initial : spotPose(o, spots_[s], k);
+        pl.X_WO = initial ? p_.objects[o].X_WO_initial : spotPose(o, spots_[s], g.level_offset_m[k]);
         if (!initial && hitsStatic(o, pl.X_WO)) {
           ++g.pruned_placements;
           continue;
@@ -387,7 +488,7 @@ class ArmBuilder {
         // initial placement keeps whatever carries it and is no goal; a twin at the same cell
         // is the goal placement on the goal support (docs/arms.md).
         if (initial && startsOffGoalSupport(o)) {
-          pl.X_WO = spotPose(o, spots_[s], k);
+          pl.X_WO = spotPose(o, spots_[s], g.level_offset_m[k]);
           pl.label = "spot " + std::to_string(s) + " level " + std::to_string(k);
           og.placements.push_back(pl);
         }
@@ -451,18 +552,19 @@ class ArmBuilder {
       if (goal.kind == GoalKind::ObjectIn) {
         for (std::size_t p = 0; p < og.placements.size(); ++p)
           if (objectIn(p_, p_.objects[o], og.placements[p].X_WO, goal.target) &&
-              (chain_level_[o] < 0 || og.placements[p].level == chain_level_[o]) &&
+              (chain_k_[o] < 0 || og.placements[p].level == chain_k_[o]) &&
               !(static_cast<int>(p) == d.initial_placement && startsOffGoalSupport(o)))
             d.goal_placements.push_back(static_cast<int>(p));
         if (d.goal_placements.empty()) d.goal_placements.push_back(-1);  // marks "nowhere" (removed below)
       }
     }
-    // Chains: every object of an 'on' chain ends at its chain level (the bottom on level 0).
+    // Chains: every object of an 'on' chain ends at its chain offset, the heights of the objects
+    // below it in the chain (the bottom on level 0).
     for (std::size_t o = 0; o < g.task.objects.size(); ++o) {
       ObjectDomain& d = g.task.objects[o];
-      if (chain_level_[o] < 0 || !d.goal_placements.empty()) continue;
+      if (chain_k_[o] < 0 || !d.goal_placements.empty()) continue;
       for (std::size_t p = 0; p < g.objects[o].placements.size(); ++p)
-        if (g.objects[o].placements[p].level == chain_level_[o] &&
+        if (g.objects[o].placements[p].level == chain_k_[o] &&
             !(static_cast<int>(p) == d.initial_placement && startsOffGoalSupport(static_cast<int>(o))))
           d.goal_placements.push_back(static_cast<int>(p));
     }
@@ -473,8 +575,9 @@ class ArmBuilder {
       if (nowhere && g.infeasible_reason.empty())
         g.infeasible_reason = "object '" + p_.objects[o].name + "' fits nowhere in its goal region";
     }
-    // Supports: level k >= 1 needs an object at level k - 1 of the same spot; at its chain level
-    // an object with an 'on' goal stands on its goal support only.
+    // Supports: a placement above level 0 needs another object at the same spot whose top is
+    // its bottom (less the rest gap): "on o2", so its world pose follows from o2's placement. At
+    // its chain offset an object with an 'on' goal stands on its goal support only.
     for (std::size_t o = 0; o < g.objects.size(); ++o)
       for (std::size_t p = 0; p < g.objects[o].placements.size(); ++p) {
         const ArmPlacement& pl = g.objects[o].placements[p];
@@ -484,11 +587,14 @@ class ArmBuilder {
         for (std::size_t o2 = 0; o2 < g.objects.size(); ++o2) {
           if (o2 == o) continue;
           const bool initial_off = static_cast<int>(p) == g.task.objects[o].initial_placement && startsOffGoalSupport(static_cast<int>(o));
-          if (on_target_[o] >= 0 && pl.level == chain_level_[o] && static_cast<int>(o2) != on_target_[o] && !initial_off) continue;
+          if (on_target_[o] >= 0 && pl.level == chain_k_[o] && static_cast<int>(o2) != on_target_[o] && !initial_off) continue;
           if (!mayStandOn(p_.objects[o], p_.objects[o2])) continue;
-          for (std::size_t p2 = 0; p2 < g.objects[o2].placements.size(); ++p2)
-            if (g.objects[o2].placements[p2].spot == pl.spot && g.objects[o2].placements[p2].level == pl.level - 1)
+          for (std::size_t p2 = 0; p2 < g.objects[o2].placements.size(); ++p2) {
+            const ArmPlacement& below = g.objects[o2].placements[p2];
+            const double top_offset_m = g.level_offset_m[below.level] + height_[o2] + options_.rest_gap_m;
+            if (below.spot == pl.spot && std::abs(top_offset_m - g.level_offset_m[pl.level]) <= options_.height_tolerance_m)
               req.supports.push_back({static_cast<int>(o2), static_cast<int>(p2)});
+          }
         }
         g.task.supports.push_back(req);
       }
@@ -577,11 +683,14 @@ class ArmBuilder {
   geometry::RobotId robot_id_ = -1;
   std::vector<Spot> spots_;
   std::vector<std::vector<int>> region_stations_;  // mobile base: per region, indices into ArmGraph::stations
-  std::vector<int> initial_spot_, initial_level_;
-  std::vector<int> chain_level_, on_target_;
-  bool same_heights_ = true;
+  std::vector<int> initial_spot_, initial_level_;  // initial_level_: objects below in the initial stack
+  std::vector<double> initial_offset_;             // nominal bottom offset of the initial placement
+  std::vector<int> chain_level_, on_target_;       // chain_level_: objects below in the goal chain
+  std::vector<int> chain_k_, initial_k_;           // the same as indices into ArmGraph::level_offset_m
+  std::vector<std::vector<int>> allowed_levels_;   // per object: its levels, increasing
+  std::vector<double> height_, bottom_O_;          // z extent; lowest z in the object's frame
   Vector3d half_ = Vector3d::Zero();
-  int levels_ = 1;
+  int levels_ = 1;  // objects a stack may hold
   std::map<std::tuple<long, long, long, long, long, long, long, int>, int> ik_cache_;
 };
 

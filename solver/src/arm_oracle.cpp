@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <set>
+#include <variant>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -114,7 +115,7 @@ MotionAnswer ArmOracle::motion(const MotionQuery& q, Clock::time_point deadline)
     const bool moves_base = g_.mobile && (head.back().head<3>() - tail.back().head<3>()).cwiseAbs().maxCoeff() > 1e-9;
     if (moves_base) {
       const Clock::time_point t0 = Clock::now();
-      r = mobileMotion(head.back(), tail.back(), carried, deadline);
+      r = mobileMotion(head.back(), tail.back(), carried, {q.carried_object, q.carried_grasp}, deadline);
       r.planning_time_s = secondsSince(t0);
     } else {
       r = planner_->plan(head.back(), tail.back(), deadline);
@@ -201,11 +202,12 @@ geometry::JointResult ArmOracle::checkRoute(const std::vector<Eigen::VectorXd>& 
 
 // A motion between configurations at different base stations: the base backs straight out of
 // the station (the arm as it is: the hand leaves the table horizontally), the arm tucks (its
-// start configuration; carrying, it stays as it is, the object lifted), the base turns and
-// drives (straight legs, directly or through one corner), reaches the goal station's back-out
-// point at its heading, the arm moves to the goal's arm configuration (OMPL) and the base drives
-// forward into the station. Every piece is checked against the world.
-geometry::JointResult ArmOracle::mobileMotion(const Eigen::VectorXd& a, const Eigen::VectorXd& b, geometry::BodyId carried,
+// start configuration; carrying, it stays as it is, the object lifted), the base drives to the
+// goal station's back-out point and heading, the arm moves to the goal's arm configuration
+// (OMPL) and the base drives forward into the station. The drive is tried first in straight
+// legs (directly or through one corner; cheap), then planned (planDrive) when every leg is
+// blocked. Every piece is checked against the world.
+geometry::JointResult ArmOracle::mobileMotion(const Eigen::VectorXd& a, const Eigen::VectorXd& b, geometry::BodyId carried, Held held,
                                               Clock::time_point deadline) {
   const Eigen::VectorXd& q_start = g_.problem->robots[g_.robot].q_start;
   const int n_arm = static_cast<int>(a.size()) - 3;
@@ -279,13 +281,103 @@ geometry::JointResult ArmOracle::mobileMotion(const Eigen::VectorXd& a, const Ei
       have_blocked = true;
     }
   }
-  if (best.status != geometry::JointStatus::Found) return best;
+  if (best.status != geometry::JointStatus::Found) {
+    geometry::JointResult planned = planDrive(path.back(), at(arm_mid, out_b, B.z()), held, deadline);
+    planned.planner_calls += total.planner_calls;
+    if (planned.status == geometry::JointStatus::Timeout) return planned;
+    if (planned.status != geometry::JointStatus::Found) {
+      // Both explanations hold: removing a leg's movable blockers frees that leg; the planner's
+      // blockers are a set it found still blocking the drive (none: the static world). The
+      // smaller generalizes further, and a leg's blockers refute "the static world".
+      if (!have_blocked || (!planned.blockers.empty() && planned.blockers.size() < best.blockers.size())) best = planned;
+      best.status = geometry::JointStatus::Blocked;
+      best.planner_calls = planned.planner_calls;
+      return best;
+    }
+    total.planner_calls = planned.planner_calls;
+    best_via = std::move(planned.path);
+  }
   append(best_via);
   if (!arm(path.back(), at(arm_b, out_b, B.z()))) return total;
   if (!drive({path.back(), b})) return total;
   ps_.scene.setRobotConfiguration(robot_, a);
   total.path = std::move(path);
   return total;
+}
+
+// The base's drive from `from` to `to` (the same arm configuration; a carried object stays
+// attached), planned by RRTConnect over the base dofs only: x_m, y_m within the floor's bounds,
+// theta_rad half a turn beyond both ends (either way round; theta is not wrapped, as the
+// validator interpolates q linearly), every 2 cm / 0.02 rad checked, shortcut. Against the
+// scene as motion() set it up: the static world, the floor's edges, the present objects. Seeded
+// per call, in the deterministic order of the oracle's queries.
+geometry::JointResult ArmOracle::planDrive(const Eigen::VectorXd& from, const Eigen::VectorXd& to, Held held,
+                                           Clock::time_point deadline) {
+  const auto key = std::make_tuple(std::vector<double>(from.data(), from.data() + from.size()),
+                                   std::vector<double>(to.data(), to.data() + to.size()), held);
+  if (!static_blocked_drives_.count(key))
+    if (geometry::FreeSpace* fs = platformSpace())
+      if (fs->connectivity(from.head<3>(), to.head<3>(), {}) != geometry::Connectivity::Connected)
+        static_blocked_drives_.insert(key);
+  if (static_blocked_drives_.count(key)) {
+    geometry::JointResult r;
+    r.status = geometry::JointStatus::Blocked;
+    return r;
+  }
+  const geometry::RobotModel& model = *g_.problem->robots[g_.robot].model;
+  geometry::JointPlannerOptions o = planner_->options();
+  o.seed = o.seed ^ (0x9E3779B9u * ++drives_planned_);
+  o.step_rad = kBaseStep;
+  o.lower_bounds = model.lowerLimits();
+  o.upper_bounds = model.upperLimits();
+  const Vector2d& lo = g_.problem->floor_min_m;
+  const Vector2d& hi = g_.problem->floor_max_m;
+  o.lower_bounds.head<3>() << std::min({lo.x(), from[0], to[0]}), std::min({lo.y(), from[1], to[1]}),
+      std::min(from[2], to[2]) - M_PI;
+  o.upper_bounds.head<3>() << std::max({hi.x(), from[0], to[0]}), std::max({hi.y(), from[1], to[1]}),
+      std::max(from[2], to[2]) + M_PI;
+  geometry::JointMotionPlanner base(ps_.scene, robot_, {0, 1, 2}, o);
+  geometry::JointResult r = base.plan(from, to, deadline);
+  if (r.status != geometry::JointStatus::Found && r.status != geometry::JointStatus::Timeout && r.blockers.empty())
+    static_blocked_drives_.insert(key);
+  return r;
+}
+
+// A necessary condition of every drive, decided exactly (geometry/free_space.h, the inner
+// bound): the platform alone, which the robot contains, gets from one base pose to the other
+// among the static bodies that reach below its top. Kept are the bodies whose floor projection
+// is that of their part in the platform's height band (upright boxes, prisms and cylinders
+// crossing it, or any body inside it); dropping the others (and obstacles that a PDDL fact
+// removes) only enlarges the free space, so "not connected" stays a proof. Null without a
+// platform.
+geometry::FreeSpace* ArmOracle::platformSpace() {
+  if (platform_space_built_) return platform_space_.get();
+  platform_space_built_ = true;
+  const Problem& p = *g_.problem;
+  const geometry::RobotModel& model = *p.robots[g_.robot].model;
+  if (!model.platform()) return nullptr;
+  const double top_m = model.platform()->height_m;
+  std::vector<geometry::RoundedPolygon> obstacles;
+  auto add = [&](const geometry::Shape& shape, const Isometry3d& X_WG) {
+    const geometry::Aabb box = geometry::boundsOf(shape, X_WG);
+    if (box.max_m.z() <= 0.0 || box.min_m.z() >= top_m) return;
+    const bool upright = X_WG.linear()(2, 2) > 1.0 - 1e-9;
+    const bool extruded = std::holds_alternative<geometry::Box>(shape) || std::holds_alternative<geometry::Prism>(shape) ||
+                          std::holds_alternative<geometry::Cylinder>(shape);
+    const bool inside_band = box.min_m.z() >= 0.0 && box.max_m.z() <= top_m;
+    if (!(upright && extruded) && !inside_band) return;
+    const std::vector<geometry::RoundedPolygon> parts = geometry::floorProjection(shape, X_WG, geometry::FreeSpaceBound::Inner);
+    obstacles.insert(obstacles.end(), parts.begin(), parts.end());
+  };
+  for (const Obstacle& o : p.obstacles)
+    if (o.present_unless.empty()) add(o.shape, o.X_WO);
+  for (const Container& c : p.containers)
+    for (const geometry::Geometry& geo : c.walls()) add(geo.shape, c.X_WC * geo.X_BG);
+  geometry::Footprint platform;
+  platform.polygon_m = model.platform()->polygon_m;
+  platform_space_ = std::make_unique<geometry::FreeSpace>(p.floor_min_m, p.floor_max_m, obstacles, geometry::robotParts(platform),
+                                                          geometry::FreeSpaceBound::Inner);
+  return platform_space_.get();
 }
 
 const std::vector<Eigen::VectorXd>* ArmOracle::path(const MotionQuery& q) const {

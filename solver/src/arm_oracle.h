@@ -7,6 +7,9 @@
 // object attached to the hand link. A failed motion comes back with the movable bodies that
 // block it, as (object, placement) blockers. The joint paths it finds are kept (the refinement
 // loop's answers hold planar paths only) and looked up with path().
+// On a planar base, a motion between base stations backs out, tucks the arm and drives: in
+// straight legs when they are free, else along a base path planned with OMPL over the base dofs
+// (planDrive), unless the platform's exact free space proves that none exists (platformSpace).
 // Every motion leaves and reaches an access configuration in a straight tool line of 5 cm
 // (JointMotionPlanner::planStraightLine): carrying, straight up off the support (down onto it);
 // empty-handed, backing out along the gripper's approach axis. OMPL plans between the ends of
@@ -19,11 +22,15 @@
 //   const std::vector<Eigen::VectorXd>* path = oracle.path(query);
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <tuple>
+#include <utility>
 #include <vector>
 
+#include "weave/geometry/free_space.h"
 #include "weave/geometry/joint_motion.h"
 #include "weave/placement_graph/arm_graph.h"
 #include "weave/problem/problem_scene.h"
@@ -45,13 +52,25 @@ class ArmOracle : public MotionOracle {
   using Key = std::tuple<int, int, int, int, std::vector<encoder::Placed>>;
   std::vector<geometry::BodyId> touchedAt(const Eigen::VectorXd& q, geometry::BodyId carried, bool& static_hit);
   geometry::JointResult checkRoute(const std::vector<Eigen::VectorXd>& via, geometry::BodyId carried, Clock::time_point deadline);
+  // (object, grasp) carried, (-1, -1) empty-handed.
+  using Held = std::pair<int, int>;
   geometry::JointResult mobileMotion(const Eigen::VectorXd& a, const Eigen::VectorXd& b, geometry::BodyId carried,
-                                     Clock::time_point deadline);
+                                     Held held, Clock::time_point deadline);
+  geometry::JointResult planDrive(const Eigen::VectorXd& from, const Eigen::VectorXd& to, Held held,
+                                  Clock::time_point deadline);
+  geometry::FreeSpace* platformSpace();
   const placement_graph::ArmGraph& g_;
   ProblemScene ps_;
   geometry::RobotId robot_ = -1;
   std::unique_ptr<geometry::JointMotionPlanner> planner_;
   std::map<Key, std::vector<Eigen::VectorXd>> paths_;
+  std::uint32_t drives_planned_ = 0;  // planDrive calls so far: each seeds its planner anew
+  // Drives (from, to, held) the planner found blocked by the static world alone: whatever
+  // objects are present, asked again they fail at once (an empty-handed drive between two
+  // stations recurs for every pair of configurations at them).
+  std::set<std::tuple<std::vector<double>, std::vector<double>, Held>> static_blocked_drives_;
+  std::unique_ptr<geometry::FreeSpace> platform_space_;  // built at the first planned drive
+  bool platform_space_built_ = false;
 };
 
 // solve() for problems where placement_graph::isArmProblem() holds.

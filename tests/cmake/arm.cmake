@@ -16,8 +16,14 @@ add_test(NAME arm.hanoi5
                  --gtest_filter=ArmHanoiTest.SolvesHanoiWithFiveDiscs)
 set_tests_properties(arm.hanoi5 PROPERTIES LABELS slow TIMEOUT 600)
 
+# Stacking objects of different heights (examples/panda_table/mixed_heights_*.yaml): placements
+# at the sums of the heights below, supports by matching tops, both examples solved and validated.
+weave_add_test(arm_stacking_tests
+  SOURCES solver/arm_stacking_test.cpp
+  DEPS weave_solver)
+
 # weave solve on the arm examples: a plan is found, written, and accepted by weave validate.
-foreach(example sussman three_blocks blocks4)
+foreach(example sussman three_blocks blocks4 mixed_heights_tower mixed_heights_sussman)
   add_test(NAME cli.solve.panda_${example}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
                    ${PROJECT_SOURCE_DIR}/examples/panda_table/${example}.yaml 0)
@@ -53,3 +59,9 @@ add_test(NAME cli.solve.lagriffoul_clutter_pb2_floor_mounted
                  ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_2.xml --problem ${PROJECT_SOURCE_DIR}/examples/lagriffoul/clutter_pb2.pddl
                  --robot panda --mount-height 0 --seed 1 --time-limit 120 --max-horizon 3 --no-smooth)
 set_tests_properties(cli.solve.lagriffoul_clutter_pb2_floor_mounted PROPERTIES TIMEOUT 200)
+# The Panda on a planar base drives around a wall between two tables on a planned base path (no
+# straight leg between their stations is free): weave solve exits 0, weave validate accepts.
+add_test(NAME cli.solve.panda_mobile_detour
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_solve.sh $<TARGET_FILE:weave>
+                 ${PROJECT_SOURCE_DIR}/examples/panda_mobile/detour.yaml 0)
+set_tests_properties(cli.solve.panda_mobile_detour PROPERTIES TIMEOUT 200)

@@ -52,6 +52,10 @@ struct JointPlannerOptions {
   int max_iterations = 5000;  // RRTConnect iterations per planner call (deterministic)
   double range_rad = 0.0;     // RRTConnect's extension length in joint space; 0: OMPL's default
   bool shortcut = true;
+  // Bounds of planned dofs that the model leaves unbounded (a planar base's x_m, y_m,
+  // theta_rad), indexed like q (numDofs() entries, used only where the model's limit is
+  // infinite); empty: every planned dof needs finite limits.
+  Eigen::VectorXd lower_bounds, upper_bounds;
 };
 
 enum class JointStatus {

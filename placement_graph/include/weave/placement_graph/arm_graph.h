@@ -5,17 +5,22 @@
 // - spots: the objects' initial (x, y, yaw) at the bottom of their stacks, then a grid over
 //   every support region (a region `on` an obstacle, e.g. the table top), nearest to the
 //   region's middle first, skipping cells that overlap a spot already taken;
-// - placements of every object: (spot, level) for level 0 .. levels-1, levels = one more than
-//   the tallest goal tower or initial stack (at most one per object; stacked objects share
-//   one height; footprints may differ, e.g. Hanoi discs); each rests rest_gap_m above what is
-//   below it (the surface or the object one level down). A cell where the object would
-//   penetrate a static body (an obstacle hovering over the table) is no placement. A placement
-//   at level k >= 1 carries a SupportRequirement: some other object at (spot, k - 1) that the
-//   object may stand on (Object::may_stand_on). The initial placement is the (spot, level) the
-//   initial pose matches, with the initial pose itself;
+// - placements of every object: (spot, level), a level being a bottom height above the spot's
+//   surface (level_offset_m): 0, or the heights (+ rest_gap_m each) of other objects that can
+//   stand below it in a stack of at most one more object than the tallest goal tower or initial
+//   stack (distinct sums, at most max_stack_heights per object, the goal chains' and initial
+//   stacks' exact heights first; with objects of one height, level k is k object heights up).
+//   Heights and footprints may differ (Hanoi's discs; mixed_heights_*.yaml). Each placement
+//   rests rest_gap_m above what is below it. A cell where the object would penetrate a static
+//   body (an obstacle hovering over the table) is no placement. A placement above level 0
+//   carries a SupportRequirement: some other object at the same spot, one it may stand on
+//   (Object::may_stand_on), at a placement whose top is this bottom ("on o2": the world pose
+//   follows from o2's placement). The initial placement is the (spot, level) of the initial
+//   stack the initial pose is in (each object resting on the one below), with the pose itself;
 // - goals: "in region": level 0 at spots over the region; "a on b": the "on" goals form chains
-//   whose bottom stands on level 0; a's goal placements are its placements at its chain level,
-//   and those placements are supported by b alone (a never stands on another object there);
+//   whose bottom stands on level 0; a's goal placements are its placements at its chain height
+//   (the top of b in b's goal placements), and those are supported by b alone (a never stands on
+//   another object there);
 // - grasps: generateGrasps() with the object's families (top, side), explicit grasps, and
 //   graspsFromTemplate() per grasp template (the benchmark format);
 // - accesses: (object, placement, grasp) with an IK solution for the tool frame
@@ -55,7 +60,11 @@ struct ArmGraphOptions {
   // A placement's bottom is this far above its support: a carried object's start and end then
   // never touch what it stands on (within kRestTolerance_m, so it still rests there).
   double rest_gap_m = 0.002;
-  int max_levels = 8;           // stack levels (at most one per object)
+  int max_levels = 8;           // objects in one stack (at most the number of objects)
+  int max_stack_heights = 8;    // distinct bottom heights (levels) per object
+  // Stack heights this close are one level; below rest_gap_m / 2, so a support's top stays under
+  // what stands on it.
+  double height_tolerance_m = 0.001;
   int ik_attempts = 12;
   // Mobile base (a URDF arm on a planar base, docs/arms.md "Mobile base"): the stations of every
   // support region (chooseBaseStations), and per spot the nearest ones within station_reach_m
@@ -74,7 +83,7 @@ struct ArmGraphOptions {
 struct ArmPlacement {
   Isometry3d X_WO = Isometry3d::Identity();
   std::string label;  // "initial", "spot 3 level 1"
-  int spot = -1, level = 0;
+  int spot = -1, level = 0;  // level: index into ArmGraph::level_offset_m
   // The straight lift out of (and descent into) this placement clears every static body over
   // the object's footprint when at least this long (a rod through a disc); 0: nothing above.
   double lift_m = 0;
@@ -103,7 +112,9 @@ struct ArmGraph {
   std::string infeasible_reason;
   bool timed_out = false;
   int ik_calls = 0;
-  int levels = 1;             // stack levels per spot
+  int levels = 1;             // distinct bottom heights per spot (level_offset_m.size())
+  // Per level, increasing: the bottom's height above a level-0 bottom at the same spot.
+  std::vector<double> level_offset_m;
   int pruned_placements = 0;  // (spot, level) cells where the object would penetrate a static body
   bool mobile = false;                 // the arm is on a planar base (dofs 0-2: x_m, y_m, theta_rad)
   std::vector<Vector3d> stations;      // mobile base: base stations (x_m, y_m, theta_rad)
@@ -118,8 +129,7 @@ void addFloorEdges(geometry::CollisionScene& scene, const Problem& problem);
 // One URDF robot on a fixed or a planar base: the problems buildArmGraph handles.
 bool isArmProblem(const Problem& problem);
 
-// Throws UnsupportedProblem for what it does not handle (several robots, fact goals, stacking
-// objects of different heights).
+// Throws UnsupportedProblem for what it does not handle (several robots, fact goals).
 ArmGraph buildArmGraph(const Problem& problem, const ArmGraphOptions& options,
                        geometry::Clock::time_point deadline = geometry::Clock::time_point::max());
 
