@@ -201,11 +201,10 @@ struct Encoder::Impl {
     std::vector<Lit> go;            // [c]
     std::vector<std::vector<Lit>> sym;  // [s][i]: s with its robot at configs[i] (one entry if none)
     // Moves via a held-object action (SymbolicAction::held_object): any via of o (defined
-    // exactly), any via of o at configuration c, and any via of o at the pick configuration
-    // (both implied by their vias), lazily; via_legs: some via with a configuration (exactly).
+    // exactly) and any via of o at configuration c (-1: at the pick configuration; implied by
+    // its vias), lazily; via_legs: some via with a configuration (exactly).
     std::map<int, Lit> via_of;
     std::map<std::pair<int, int>, Lit> via_at;
-    std::map<int, Lit> via_at_pick;
     Lit via_legs = kNone;
     Lit noop = kNone;
     Lit detour = kNone;             // a Go to a non-goal configuration is allowed
@@ -253,7 +252,6 @@ struct Encoder::Impl {
   Lit handedTo(int t, int o, int taker);
   Lit viaOf(int t, int o);
   Lit viaAt(int t, int o, int config);
-  Lit viaAtPick(int t, int o);
   bool held(int a) const { return task.symbolic_actions[a].held_object >= 0; }
   void holdsDuringMotion(std::vector<Lit>& clause, const Placed& p, int mover, int t);
   void encodeStateConflict(const ConfigConflict& cc, int t);
@@ -866,7 +864,8 @@ Lit Encoder::Impl::viaOf(int t, int o) {
   return x;
 }
 
-// "Step t moves o via a held-object action at `config`" (implied by each such via), or kNone.
+// "Step t moves o via a held-object action at `config`" (-1: at the pick configuration, the
+// actions without configs), implied by each such via, or kNone.
 Lit Encoder::Impl::viaAt(int t, int o, int config) {
   Step& st = step(t);
   if (auto it = st.via_at.find({o, config}); it != st.via_at.end()) return it->second;
@@ -874,8 +873,8 @@ Lit Encoder::Impl::viaAt(int t, int o, int config) {
   for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
     const SymbolicAction& sa = task.symbolic_actions[a];
     if (sa.held_object != o) continue;
-    for (std::size_t i = 0; i < sa.configs.size() && i < st.sym[a].size(); ++i)
-      if (sa.configs[i] == config) lits.push_back(st.sym[a][i]);
+    for (std::size_t i = 0; i < st.sym[a].size(); ++i)
+      if ((sa.configs.empty() ? -1 : sa.configs[i]) == config) lits.push_back(st.sym[a][i]);
   }
   Lit x = kNone;
   if (lits.size() == 1) {
@@ -885,26 +884,6 @@ Lit Encoder::Impl::viaAt(int t, int o, int config) {
     for (const Lit& l : lits) s.addClause({~l, x});
   }
   st.via_at[{o, config}] = x;
-  return x;
-}
-
-// "Step t moves o via a held-object action at the pick configuration" (implied), or kNone.
-Lit Encoder::Impl::viaAtPick(int t, int o) {
-  Step& st = step(t);
-  if (auto it = st.via_at_pick.find(o); it != st.via_at_pick.end()) return it->second;
-  std::vector<Lit> lits;
-  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
-    const SymbolicAction& sa = task.symbolic_actions[a];
-    if (sa.held_object == o && sa.configs.empty()) lits.insert(lits.end(), st.sym[a].begin(), st.sym[a].end());
-  }
-  Lit x = kNone;
-  if (lits.size() == 1) {
-    x = lits[0];
-  } else if (lits.size() > 1) {
-    x = s.newBool(name("Vp", {{'o', o}, {'t', t}}));
-    for (const Lit& l : lits) s.addClause({~l, x});
-  }
-  st.via_at_pick[o] = x;
   return x;
 }
 
@@ -1124,7 +1103,7 @@ void Encoder::Impl::encodeBlock(const MotionBlock& b, int t) {
       std::vector<Lit> direct{~from, ~to};
       if (has(via)) direct.push_back(via);
       ways.push_back({direct, &states[t - 1]});
-      if (const Lit at_pick = viaAtPick(t, o); has(at_pick)) ways.push_back({{~from, ~to, ~at_pick}, &states[t]});
+      if (const Lit at_pick = viaAt(t, o, -1); has(at_pick)) ways.push_back({{~from, ~to, ~at_pick}, &states[t]});
     }
     // The first leg (pick to the action's configuration) and the second (on to the place); the
     // grasp is the one of the pick or place side.

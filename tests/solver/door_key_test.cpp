@@ -14,6 +14,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "support/temp_dir_test.h"
 #include "weave/solver/solver.h"
 #include "weave/solver/symbolic_binding.h"
 
@@ -212,25 +213,10 @@ TEST(DoorKeyValidator, RejectsPlansThatIgnoreTheDoorOrTheKey) {
   EXPECT_NE(v.message.find("unknown symbolic action"), std::string::npos) << v.message;
 }
 
-// A scratch directory with a problem file (and domain) written from text.
-class Scratch {
+// A scratch directory for problem files (and domains) written from text.
+class Scratch : public weave::testing::ScratchDir {
  public:
-  Scratch() : dir_(fs::temp_directory_path() / ("weave_door_key_" + std::to_string(::getpid()) + "_" + std::to_string(n_++))) {
-    fs::create_directories(dir_);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path f = dir_ / name;
-    std::ofstream(f) << text;
-    return f.string();
-  }
-
- private:
-  static inline int n_ = 0;
-  fs::path dir_;
+  Scratch() : ScratchDir("door_key") {}
 };
 
 // problem2_door.yaml with one forklift only: the same problem for one robot.

@@ -14,6 +14,7 @@
 #include <functional>
 #include <sstream>
 
+#include "support/temp_dir_test.h"
 #include "weave/solver/solver.h"
 #include "weave/solver/symbolic_binding.h"
 
@@ -87,25 +88,10 @@ int expectWhileHolding(const Plan& plan, const std::string& prefix, const std::s
   return s;
 }
 
-class Scratch {
+// A scratch directory for problem files (and domains) written from text.
+class Scratch : public weave::testing::ScratchDir {
  public:
-  Scratch() : dir_(fs::temp_directory_path() / ("weave_holding_" + std::to_string(::getpid()) + "_" + std::to_string(n_++))) {
-    fs::create_directories(dir_);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path f = dir_ / name;
-    std::ofstream(f) << text;
-    return f.string();
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
- private:
-  static inline int n_ = 0;
-  fs::path dir_;
+  Scratch() : ScratchDir("holding") {}
 };
 
 TEST(HoldingBinding, ScanIsGroundedForEveryRobotHoldingAMovableObject) {
