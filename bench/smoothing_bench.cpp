@@ -1,10 +1,16 @@
 // Smoothing benchmark (issue 7): solves tidy-up problems with smoothing on, over several seeds,
 // and reports per problem the median path-length reduction of a motion, the smoothing time per
-// motion, smoothing's share of the total solve time, how motions ended (smoothed, shortcut,
-// kept), and, for motions whose straight line between the ends is collision-free (replayed here
-// at 5 mm / 0.02 rad in the scene of that step), the ratio of the smoothed length to it.
+// motion, smoothing's share of the total solve time, how motions ended (smoothed, of them in
+// closed form: the certified straight line, no Ipopt; shortcut, of them because Ipopt's path was
+// longer than its warm start; kept), and, for motions whose straight line between the ends is
+// collision-free (replayed here at 5 mm / 0.02 rad in the scene of that step), the ratio of the
+// smoothed length to it.
 //
 //   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1] [--why 1]
+//                               [--motions FILE] [--band M] [--progress K] [--progress-tol F]
+// --motions FILE: one CSV line per motion (status, Ipopt iterations and time, straight-free, lengths).
+// --band M, --progress K, --progress-tol F: SmoothingOptions::active_band_m, progress_iterations
+// (0: off) and progress_tolerance, for A/B runs in the same binary.
 // --why 1: every motion that was not smoothed, with its time and the smoother's message, on stderr.
 // "Outside the motions": smoothing_time_s of a run less the time of its motions (smoothing and
 // timing each): building the scene for smoothing and the rest of that stage.
@@ -141,6 +147,10 @@ int main(int argc, char** argv) {
   std::string problems;
   int panda = 10;
   bool all_rows = false, why = false;
+  std::string motions_file;
+  double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
+  int progress = -1;  // --progress: SmoothingOptions::progress_iterations (0: off)
+  double progress_tol = -1;  // --progress-tol: SmoothingOptions::progress_tolerance
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
@@ -149,6 +159,10 @@ int main(int argc, char** argv) {
     else if (a == "--panda") panda = std::atoi(argv[i + 1]);
     else if (a == "--all-rows") all_rows = std::atoi(argv[i + 1]) != 0;
     else if (a == "--why") why = std::atoi(argv[i + 1]) != 0;
+    else if (a == "--motions") motions_file = argv[i + 1];
+    else if (a == "--band") band = std::atof(argv[i + 1]);
+    else if (a == "--progress") progress = std::atoi(argv[i + 1]);
+    else if (a == "--progress-tol") progress_tol = std::atof(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -163,19 +177,29 @@ int main(int argc, char** argv) {
     std::stringstream s(problems);
     for (std::string f; std::getline(s, f, ',');) files.push_back(f);
   }
-  std::printf("| problem | solved | motions | smoothed / shortcut / kept | median length reduction | median smoothing ms per motion | "
+  std::printf("| problem | solved | motions | smoothed (closed form) / shortcut (Ipopt longer) / kept | median length reduction | median smoothing ms per motion | "
               "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line | "
               "median Ipopt iterations / ms per motion | median ms per run outside the motions |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_reduction, all_share, all_time, all_ratio;
+  FILE* motions_out = motions_file.empty() ? nullptr : std::fopen(motions_file.c_str(), "w");
+  if (!motions_file.empty() && !motions_out) {
+    std::fprintf(stderr, "cannot write %s\n", motions_file.c_str());
+    return 2;
+  }
+  if (motions_out)
+    std::fprintf(motions_out, "problem,seed,action,status,ipopt_iterations,ipopt_ms,ms,straight_free,length_before_m,length_after_m,smoothing_s,total_s,message\n");
   for (const std::string& file : files) {
     const Problem problem = loadProblem(file);
     std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms;
-    int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0;
+    int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0, closed_form = 0, longer = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;
       o.seed = static_cast<std::uint32_t>(seed);
       o.time_limit_s = time_limit;
+      if (band >= 0) o.smoothing.active_band_m = band;
+      if (progress >= 0) o.smoothing.progress_iterations = progress;
+      if (progress_tol >= 0) o.smoothing.progress_tolerance = progress_tol;
       if (all_rows) {
         o.smoothing.active_band_m = std::numeric_limits<double>::infinity();
         o.smoothing.fix_direction_above = std::numeric_limits<double>::infinity();
@@ -196,10 +220,17 @@ int main(int argc, char** argv) {
         smoothed += m.status == "smoothed";
         shortcut += m.status == "shortcut";
         kept += m.status == "original";
+        closed_form += m.message.rfind("closed form", 0) == 0;
+        longer += m.message.find("longer than its warm start") != std::string::npos;
         ms.push_back(1000 * m.time_s);
         if (why && m.status != "smoothed")
           std::fprintf(stderr, "%s seed %d action %d: %s after %d Ipopt iterations, %.1f ms: %s\n", file.c_str(), seed,
                        m.action, m.status.c_str(), m.ipopt_iterations, 1000 * m.time_s, m.message.c_str());
+        if (motions_out)
+          std::fprintf(motions_out, "%s,%d,%d,%s,%d,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f,\"%s\"\n",
+                       file.substr(file.find_last_of('/') + 1).c_str(), seed, m.action, m.status.c_str(),
+                       m.ipopt_iterations, 1000 * m.ipopt_time_s, 1000 * m.time_s, k < free.size() && free[k] ? 1 : 0,
+                       m.length_before_m, m.length_after_m, s.smoothing_time_s, s.total_time_s, m.message.c_str());
         iterations.push_back(m.ipopt_iterations);
         ipopt_ms.push_back(1000 * m.ipopt_time_s);
         if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
@@ -212,8 +243,8 @@ int main(int argc, char** argv) {
       }
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("| %s | %d/%d | %d | %d / %d / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f |\n", name.c_str(),
-                solved, seeds, motions, smoothed, shortcut, kept, 100 * median(reduction), median(ms), 100 * median(share),
+    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f |\n", name.c_str(),
+                solved, seeds, motions, smoothed, closed_form, shortcut, longer, kept, 100 * median(reduction), median(ms), 100 * median(share),
                 median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()),
                 median(iterations), median(ipopt_ms), median(outside_ms));
     std::fflush(stdout);
@@ -225,6 +256,7 @@ int main(int argc, char** argv) {
   std::printf("| all | | %zu | | %.1f %% | %.1f | %.1f %% | | %zu | %.3f / %.3f |\n", all_time.size(), 100 * median(all_reduction),
               median(all_time), 100 * median(all_share), all_ratio.size(), median(all_ratio),
               all_ratio.empty() ? 0.0 : *std::max_element(all_ratio.begin(), all_ratio.end()));
+  if (motions_out) std::fclose(motions_out);
   if (panda > 0) {
     std::printf("\n| robot | paths | smoothed / shortcut / kept | median length reduction | median smoothing ms per path | | | straight-free paths | median / max length ratio to the straight line |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");

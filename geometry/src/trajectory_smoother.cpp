@@ -166,12 +166,26 @@ double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& 
   return c;
 }
 
+// certifiedClearance over the path's waypoints with their distances.
+double certifiedClearanceOf(const ClearanceModel& m, const std::vector<Sample>& samples) {
+  if (samples.size() == 1) return minOf(samples.front().d);
+  double c = std::numeric_limits<double>::infinity(), closest = c;
+  for (std::size_t i = 0; i + 1 < samples.size(); ++i)
+    c = std::min(c, segmentClearance(m, samples[i], samples[i + 1], std::numeric_limits<double>::infinity(), closest));
+  return c;
+}
+
 // The certificate of every row (segment i, body k) at i * K + k: (d_k(q_i) + d_k(q_{i+1}) -
 // delta_k) / 2 with delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}|.
-std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path) {
+// The distances at the waypoints are left in `samples` when given (for certifiedClearance).
+std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, std::vector<Sample>* samples = nullptr) {
   const int K = m.numBodies();
   std::vector<Eigen::VectorXd> d;
   for (const Eigen::VectorXd& q : path) d.push_back(cappedDistances(m, q, nullptr));
+  if (samples) {
+    samples->clear();
+    for (std::size_t i = 0; i < path.size(); ++i) samples->push_back({path[i], d[i]});
+  }
   std::vector<double> out;
   for (std::size_t i = 0; i + 1 < path.size(); ++i)
     for (int k = 0; k < K; ++k) out.push_back(0.5 * (d[i][k] + d[i + 1][k] - m.segmentMotionBound(k, path[i], path[i + 1])));
@@ -230,7 +244,7 @@ class SmoothingNlp : public Ipopt::TNLP {
                const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
         K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active),
-        stall_after_(o.stall_iterations) {
+        stall_after_(o.stall_iterations), progress_window_(o.progress_iterations), progress_tol_(o.progress_tolerance) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
       cv_.push_back(o.velocity_weight * M * W[j] * W[j]);
@@ -438,6 +452,18 @@ class SmoothingNlp : public Ipopt::TNLP {
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     if (Clock::now() >= deadline_) return false;
+    // Once a feasible point has been seen, a solve whose best feasible objective improves by less
+    // than progress_tol_ (relative) over progress_window_ iterations is stopped and that point is
+    // used. On the tidy-up examples the distances' witness points switch between iterations, so
+    // Ipopt's own optimality test is rarely met there; the iterations after the objective
+    // flattens move the path by millimetres.
+    best_f_seen_.push_back(best_.empty() ? std::numeric_limits<double>::infinity() : best_f_);
+    if (const int it = static_cast<int>(best_f_seen_.size()) - 1;
+        progress_window_ > 0 && !best_.empty() && it >= progress_window_ &&
+        best_f_seen_[it - progress_window_] - best_f_ <= progress_tol_ * best_f_) {
+      no_progress_ = true;
+      return false;
+    }
     // A solve that has seen no feasible point and whose constraint violation has not halved
     // over the last kStallWindow iterations rarely finds one later (tidy-up examples: such
     // solves ran all iterations without one); stop it, the caller shortcuts instead.
@@ -471,6 +497,9 @@ class SmoothingNlp : public Ipopt::TNLP {
   const std::string& error() const { return error_; }
   // Stopped early: no feasible point seen and no progress in the constraint violation.
   bool stalled() const { return stalled_; }
+  // Stopped at a feasible point: the best feasible objective stopped improving (bestFeasible()).
+  bool noProgress() const { return no_progress_; }
+  int callbacks() const { return static_cast<int>(best_f_seen_.size()) - 1; }
   int iterationsSeen() const { return static_cast<int>(inf_pr_.size()) - 1; }
 
  private:
@@ -574,9 +603,41 @@ class SmoothingNlp : public Ipopt::TNLP {
   int stall_after_ = 0;          // options.stall_iterations
   std::vector<double> inf_pr_;   // Ipopt's constraint violation per iteration (regular mode)
   bool stalled_ = false;
+  int progress_window_ = 0;         // options.progress_iterations
+  double progress_tol_ = 0.0;       // options.progress_tolerance
+  std::vector<double> best_f_seen_;  // best feasible objective after each iteration (inf: none yet)
+  bool no_progress_ = false;
   double best_f_ = std::numeric_limits<double>::infinity();
   std::string error_;
 };
+
+// One IpoptApplication per thread, initialized once with the options every solve shares (each
+// solve sets its own limits): creating one registers all of Ipopt's options, about 4 % of the
+// smoothing time of a tidy-up plan with one per solve. Null if Ipopt cannot be initialized.
+Ipopt::SmartPtr<Ipopt::IpoptApplication> ipoptApplication() {
+  thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  if (Ipopt::IsValid(app)) return app;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> a = IpoptApplicationFactory();
+  a->Options()->SetStringValue("sb", "yes");
+  a->Options()->SetIntegerValue("print_level", 0);
+  a->Options()->SetNumericValue("constr_viol_tol", kConstraintTol);
+  a->Options()->SetNumericValue("acceptable_constr_viol_tol", kConstraintTol);
+  a->Options()->SetIntegerValue("acceptable_iter", 1);
+  a->Options()->SetStringValue("mu_strategy", "adaptive");
+  // The quality-function oracle (the default of the adaptive strategy) solves the KKT system
+  // several times per iteration; on these small systems MUMPS's fixed cost per call dominates,
+  // so the probing oracle (two solves) and no forced refinement step are much cheaper per
+  // iteration, with about as many iterations.
+  a->Options()->SetStringValue("mu_oracle", "probing");
+  a->Options()->SetIntegerValue("min_refinement_steps", 0);
+  // The Hessian is the objective's, constant (see the top of this file): evaluated once.
+  a->Options()->SetStringValue("hessian_constant", "yes");
+  // No options file: Ipopt would otherwise read ./ipopt.opt from the working directory, and its
+  // settings would override these.
+  if (a->Initialize("") != Ipopt::Solve_Succeeded) return nullptr;
+  app = a;
+  return app;
+}
 
 const char* describe(Ipopt::SolverReturn s) {
   switch (s) {
@@ -694,6 +755,7 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
     mv.id = b;
     mv.link = link;
     const Aabb box = scene.bodyBounds(b);
+    mv.radius_m = radiusAbout(box, scene.bodyPose(b), false);
     mv.L = speedBound(model_, link, radiusAbout(box, X_WL[link], false), radiusAbout(box, X_WBase, true));
     bodies_.push_back(mv);
   };
@@ -735,9 +797,11 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
     const Moving& mv = bodies_[k];
     DistanceResult r = scene_.minDistance(mv.id);
     d[k] = r.distance_m;
-    if (has_floor_) {
-      // The floor's edges count as obstacles: the gap of the body's bounds to them (as
-      // 1-Lipschitz in the body's point positions as a distance). Gradient by central differences.
+    // The floor's edges count as obstacles: the gap of the body's bounds to them (as 1-Lipschitz
+    // in the body's point positions as a distance). Gradient by central differences. The gap of
+    // the body's bounding ball is a lower bound of it: where that is at least d, the floor is not
+    // the closest and the exact bounds (of a mesh: every vertex) are not needed.
+    if (has_floor_ && floorGapLowerBound(mv) < d[k]) {
       const double gap = floorGap(mv.id);
       if (gap < d[k]) {
         d[k] = gap;
@@ -793,6 +857,13 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
   }
 }
 
+double SceneClearance::floorGapLowerBound(const Moving& mv) const {
+  const Vector3d c = scene_.bodyPose(mv.id).translation();
+  const double r = mv.radius_m;
+  return std::min({c.x() - r - floor_min_m_.x(), c.y() - r - floor_min_m_.y(), floor_max_m_.x() - (c.x() + r),
+                   floor_max_m_.y() - (c.y() + r)});
+}
+
 double SceneClearance::floorGap(BodyId b) const {
   const Aabb box = scene_.bodyBounds(b);
   return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(), floor_max_m_.x() - box.max_m.x(),
@@ -802,7 +873,8 @@ double SceneClearance::floorGap(BodyId b) const {
 bool SceneClearance::collisionFree(const Eigen::VectorXd& q) const {
   scene_.setRobotConfiguration(robot_, q);
   for (const Moving& mv : bodies_) {
-    if (has_floor_) {
+    // The bounding ball inside the floor: so are the exact bounds.
+    if (has_floor_ && floorGapLowerBound(mv) < 0.0) {
       const Aabb box = scene_.bodyBounds(mv.id);
       if (box.min_m.x() < floor_min_m_.x() || box.min_m.y() < floor_min_m_.y() || box.max_m.x() > floor_max_m_.x() ||
           box.max_m.y() > floor_max_m_.y())
@@ -841,13 +913,9 @@ int replayPath(const ClearanceModel& m, const Path& path, const Eigen::VectorXd&
 }
 
 double certifiedClearance(const ClearanceModel& m, const Path& path) {
-  if (path.size() == 1) return minOf(cappedDistances(m, path.front(), nullptr));
-  double c = std::numeric_limits<double>::infinity(), closest = c;
   std::vector<Sample> samples;
   for (const Eigen::VectorXd& q : path) samples.push_back(sample(m, q));
-  for (std::size_t i = 0; i + 1 < path.size(); ++i)
-    c = std::min(c, segmentClearance(m, samples[i], samples[i + 1], std::numeric_limits<double>::infinity(), closest));
-  return c;
+  return certifiedClearanceOf(m, samples);
 }
 
 Path shortcutPath(const ClearanceModel& m, const Path& path, double margin_m, Clock::time_point deadline) {
@@ -882,8 +950,11 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     if (input[i].size() != n || !input[i].allFinite())
       throw GeometryError("smoothPath: waypoint " + std::to_string(i) + " has " + std::to_string(input[i].size()) +
                           " values (the robot has " + std::to_string(n) + " dofs) or is not finite");
-  if (!(o.margin_m >= 0) || !(o.max_segment > 0) || o.max_waypoints < 3 || o.max_iterations < 0)
-    throw GeometryError("smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3)");
+  if (!(o.margin_m >= 0) || !(o.max_segment > 0) || o.max_waypoints < 3 || o.max_iterations < 0 ||
+      o.progress_iterations < 0 || !(o.progress_tolerance >= 0))
+    throw GeometryError(
+        "smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3, max_iterations >= 0, "
+        "progress_iterations >= 0, progress_tolerance >= 0)");
   const Eigen::VectorXd W = weightsFor(o, n);
   const Eigen::VectorXd replay_step =
       o.replay_step.size() == n ? o.replay_step : Eigen::VectorXd(Eigen::VectorXd::Constant(n, 0.005));
@@ -910,11 +981,24 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   if (warm.size() == 1) return finish(SmoothingStatus::Smoothed, input, "");
   // The planner's path shortcut first (every new segment certified at the margin): fewer corners
   // for Ipopt to undo, and when the straight line itself is certified, nothing left to optimize.
-  if (o.shortcut_first) warm = shortcutPath(model, warm, o.margin_m, deadline);
+  Path shortcut;  // the shortcut path, when computed: the fallback too
+  if (o.shortcut_first) shortcut = warm = shortcutPath(model, warm, o.margin_m, deadline);
+  // Closed form: the straight segment between the ends, certified at the margin, is the exact
+  // optimum of the objective as used (trajectory.h), for any densification N and any weights:
+  // evenly spaced points on it make every second difference zero (the acceleration term at its
+  // least, 0), and for each dof j the velocity term w_v N W_j^2 sum_i dq_ij^2 with sum_i dq_ij
+  // fixed by the ends is least exactly when the steps are equal (convexity: Jensen). Both terms
+  // are at their minimum at the same point, so nothing with the same ends has a lower objective,
+  // and that point keeps the margin continuously (its certificate), so every clearance row of the
+  // true problem is inactive. (The NLP's rows use the per-dof sum, a stricter bound than the
+  // certificate's, so they might even exclude this point.) It is returned as it is: two
+  // waypoints, the same polyline as the evenly spaced points.
   if (o.shortcut_first && warm.size() == 2 && replayPath(model, warm, replay_step) < 0) {
-    r.converged = true;  // the straight line is the optimum of the objective
+    r.converged = true;
+    r.closed_form = true;
     return finish(SmoothingStatus::Smoothed, warm, "");
   }
+  const double warm_length = pathLength(warm, W);  // densification keeps the polyline: its length
   warm = densify(model, warm, o, W, deadline);
   r.waypoints = static_cast<int>(warm.size());
 
@@ -932,29 +1016,21 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
         active.push_back(!(cert[row] >= row_margin[row] + o.active_band_m));
     }
     Path candidate_path;
+    std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
     Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, deadline);
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetIntegerValue("print_level", 0);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = ipoptApplication();
+    if (Ipopt::IsNull(app)) {
+      why = "Ipopt: could not be initialized";
+      break;
+    }
     app->Options()->SetIntegerValue("max_iter", o.max_iterations);
     app->Options()->SetNumericValue("tol", o.tolerance);
     app->Options()->SetNumericValue("acceptable_tol", 10 * o.tolerance);
-    app->Options()->SetIntegerValue("acceptable_iter", 1);
-    app->Options()->SetNumericValue("constr_viol_tol", kConstraintTol);
-    app->Options()->SetNumericValue("acceptable_constr_viol_tol", kConstraintTol);
-    app->Options()->SetStringValue("mu_strategy", "adaptive");
-    // The quality-function oracle (the default of the adaptive strategy) solves the KKT system
-    // several times per iteration; on these small systems MUMPS's fixed cost per call dominates,
-    // so the probing oracle (two solves) and no forced refinement step are much cheaper per
-    // iteration, with about as many iterations.
-    app->Options()->SetStringValue("mu_oracle", "probing");
-    app->Options()->SetIntegerValue("min_refinement_steps", 0);
     const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
     app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, std::min(remaining, 1e6)));
     const Clock::time_point t_ipopt = Clock::now();
-    Ipopt::ApplicationReturnStatus status = app->Initialize();
-    if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(nlp);
+    app->OptimizeTNLP(nlp);
     r.ipopt_time_s += secondsSince(t_ipopt);
     if (Ipopt::IsValid(app->Statistics())) r.ipopt_iterations += app->Statistics()->IterationCount();
     r.converged = nlp->status() == Ipopt::SUCCESS || nlp->status() == Ipopt::STOP_AT_ACCEPTABLE_POINT;
@@ -962,17 +1038,24 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     why.clear();
     const Path* candidate = r.converged ? &nlp->solution() : nullptr;
     if (!r.converged) {
-      why = nlp->stalled() ? "Ipopt: no feasible iterate after " + std::to_string(nlp->iterationsSeen()) +
-                                 " iterations and the constraint violation did not halve in the last " +
-                                 std::to_string(kStallWindow) + "; stopped early"
-                           : std::string("Ipopt: ") + describe(nlp->status());
+      if (nlp->stalled())
+        why = "Ipopt: no feasible iterate after " + std::to_string(nlp->iterationsSeen()) +
+              " iterations and the constraint violation did not halve in the last " + std::to_string(kStallWindow) +
+              "; stopped early";
+      else if (nlp->noProgress())
+        why = "Ipopt: stopped after " + std::to_string(nlp->callbacks()) +
+              " iterations, the best feasible objective fell by less than " +
+              std::to_string(static_cast<int>(std::lround(100 * o.progress_tolerance))) + " % in the last " +
+              std::to_string(o.progress_iterations);
+      else
+        why = std::string("Ipopt: ") + describe(nlp->status());
       if (!nlp->error().empty()) why += " (" + nlp->error() + ")";
       // Not converged, but a feasible point better than the warm start was seen (on every row): use it.
       if (!nlp->bestFeasible().empty()) candidate = &nlp->bestFeasible();
     }
     if (!candidate) break;
     // Every row at the candidate, active or not: the violated ones join the active set.
-    const std::vector<double> cert = rowCertificates(model, *candidate);
+    const std::vector<double> cert = rowCertificates(model, *candidate, &candidate_samples);
     bool grown = false;
     for (std::size_t row = 0; row < cert.size(); ++row)
       if (cert[row] < row_margin[row] && !active[row]) active[row] = grown = true;
@@ -985,8 +1068,16 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     }
     if (!candidate_path.empty()) {
       const Path& s = candidate_path;
-      const double c = certifiedClearance(model, s);
-      if (!(c > 0.0)) {
+      // Never longer than the warm start: a smoother path that is longer (Ipopt trades length for
+      // less acceleration, e.g. swinging wide around a corner the warm start hugs) is not used;
+      // the shortcut path follows (the warm start itself when it was shortcut first).
+      const double length = pathLength(s, W);
+      if (length > warm_length * (1 + 1e-9)) {
+        r.ipopt_longer = true;
+        std::ostringstream m;
+        m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << "); not used";
+        why = m.str();
+      } else if (const double c = certifiedClearanceOf(model, candidate_samples); !(c > 0.0)) {
         why = "Ipopt's path is not certified collision-free (clearance bound " + std::to_string(c) + " m)";
       } else if (const int bad = replayPath(model, s, replay_step); bad >= 0) {
         why = "Ipopt's path collides in the replay (segment " + std::to_string(bad) + ")";
@@ -1000,7 +1091,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     why = "the straight path collides in the replay";
   }
   if (o.shortcut_fallback && Clock::now() < deadline) {
-    Path s = shortcutPath(model, input, o.margin_m, deadline);
+    Path s = shortcut.empty() ? shortcutPath(model, input, o.margin_m, deadline) : std::move(shortcut);
     if (replayPath(model, s, replay_step) < 0) return finish(SmoothingStatus::Shortcut, s, why);
     why += "; the shortcut path collides in the replay";
   }

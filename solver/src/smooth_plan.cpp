@@ -209,8 +209,8 @@ struct Replay {
 };
 
 // Arms: the path resampled every kArmResample_rad (largest joint change), then shortcut greedily:
-// from each point, on to the farthest following point such that the straight joint-space motion
-// to it replays collision-free at `step` (the validator's check), extending while that holds.
+// from each point, on to a far following point such that the straight joint-space motion to it
+// replays collision-free at `step` (the validator's check).
 // Corners are cut between waypoints too, which the planner's shortcutting (between its
 // waypoints only) leaves. Not Ipopt: certifying an arm's clearance costs seconds per path
 // (docs/arms.md).
@@ -225,13 +225,35 @@ geometry::Path replayShortcut(const geometry::ClearanceModel& m, const geometry:
     for (int p = 1; p < pieces; ++p) dense.push_back(path[i] + d * (static_cast<double>(p) / pieces));
     dense.push_back(path[i + 1]);  // exactly, so that the ends stay the path's
   }
+  // From each point i the farthest j such that i -> j replays free is searched by galloping
+  // (i + 2, i + 4, i + 8, ... while free) and then bisecting between the last free and the first
+  // colliding one: O(log n) replays per step instead of one per point passed (the extension one
+  // point at a time replayed the whole growing segment again each time: quadratic). Where the
+  // free ends from i are a prefix (i -> j free up to some j and colliding after it) the result is
+  // the same as extending one at a time; otherwise a shortcut that is also free. Every accepted
+  // segment replays free.
+  auto replaysFree = [&](std::size_t a, std::size_t b) {
+    return geometry::replayPath(m, {dense[a], dense[b]}, step) < 0;
+  };
+  const std::size_t last = dense.size() - 1;
   geometry::Path out{dense.front()};
   std::size_t i = 0;
-  while (i + 1 < dense.size()) {
-    std::size_t j = i + 1;
-    while (j + 1 < dense.size() && Clock::now() < deadline && geometry::replayPath(m, {dense[i], dense[j + 1]}, step) < 0) ++j;
-    out.push_back(dense[j]);
-    i = j;
+  while (i < last) {
+    std::size_t good = i + 1, bad = last + 1;  // i -> good free (a piece of the path); i -> bad not
+    for (std::size_t s = 2; good < last && Clock::now() < deadline; s *= 2) {
+      const std::size_t j = std::min(i + s, last);
+      if (!replaysFree(i, j)) {
+        bad = j;
+        break;
+      }
+      good = j;
+    }
+    while (bad <= last && good + 1 < bad && Clock::now() < deadline) {
+      const std::size_t mid = good + (bad - good) / 2;
+      (replaysFree(i, mid) ? good : bad) = mid;
+    }
+    out.push_back(dense[good]);
+    i = good;
   }
   return out;
 }
@@ -386,6 +408,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     } else if (std::optional<Smoothed> s = smoothMotion(problem, ps, replay, r, o, a, options, m, deadline)) {
       m.status = toString(s->result.status);
       m.message = s->result.message;
+      if (s->result.closed_form) m.message = "closed form: the straight line between the ends, certified (no Ipopt)";
       m.min_clearance_m = s->result.min_clearance_m;
       m.ipopt_iterations = s->result.ipopt_iterations;
       m.ipopt_time_s = s->result.ipopt_time_s;

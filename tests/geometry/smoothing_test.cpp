@@ -311,12 +311,94 @@ TEST(Smoothing, InfeasibleSolveStopsEarly) {
   EXPECT_EQ(s.message.find("stopped early"), std::string::npos) << s.message;
 }
 
+// Once the best feasible iterate stops improving, the solve stops there and that iterate is the
+// result: it keeps the margin like any other, after fewer iterations than Ipopt's own tests need.
+TEST(Smoothing, SolveStopsWhenTheBestFeasibleIterateStopsImproving) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.01;
+  o.shortcut_first = false;
+  o.progress_iterations = 0;  // Ipopt's own tests only
+  const SmoothingResult full = smoothPath(clearance, path, o);
+  ASSERT_EQ(full.status, SmoothingStatus::Smoothed) << full.message;
+  EXPECT_EQ(full.message.find("fell by less than"), std::string::npos) << full.message;
+
+  o.progress_iterations = 2;
+  o.progress_tolerance = 0.2;  // coarse, so that it fires here
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("fell by less than 20 % in the last 2"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("best feasible iterate is used"), std::string::npos) << r.message;
+  EXPECT_LT(r.ipopt_iterations, full.ipopt_iterations);
+  const std::vector<BodyId> bodies = p.scene.robotBodies(p.robot);
+  EXPECT_GE(sampledClearance(p.scene, p.robot, bodies, r.path), o.margin_m - 1e-4);
+  EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-4);
+  EXPECT_LT(xyLength(r.path), 0.9 * xyLength(path));
+}
+
+// Ipopt's result is never longer than its warm start. The warm start here is the shortest way
+// around a box's corner: straight along two faces, 6 mm off them, and an arc around the corner
+// in between. With the acceleration weighted far above the velocity, Ipopt spreads the turn over
+// a wider arc, and the obstacle inside the turn makes every wider arc longer. That path is not
+// used: the shortcut path is returned instead, and the result says why.
+TEST(Smoothing, ResultLongerThanItsWarmStartIsNotUsed) {
+  CollisionScene scene;
+  addBox(scene, "block", -2.0, 0.0, 0.0, 2.0);  // its corner at the origin, the turn around it
+  const RobotModel model = diskRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  // Along y = -R, around the corner on an arc of radius R, up along x = R.
+  auto around = [](double R) {
+    Path path = {xyt(-1.0, -R, 0)};
+    for (int k = 0; k <= 12; ++k) {
+      const double a = -M_PI / 2 + (M_PI / 2) * k / 12.0;
+      path.push_back(xyt(R * std::cos(a), R * std::sin(a), 0));
+    }
+    path.push_back(xyt(R, 1.0, 0));
+    return path;
+  };
+  const Path path = around(0.2 + 0.006);  // disk radius and 6 mm: the shortest way round, nearly
+  const std::vector<BodyId> bodies = scene.robotBodies(robot);
+  ASSERT_GT(sampledClearance(scene, robot, bodies, path), 0.005);
+  SmoothingOptions o = planarOptions();
+  o.shortcut_first = false;  // the arc itself is the warm start
+  o.velocity_weight = 1e-3;
+  o.acceleration_weight = 10.0;
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_TRUE(r.ipopt_longer) << r.message;
+  EXPECT_GT(r.ipopt_iterations, 0);
+  EXPECT_EQ(r.status, SmoothingStatus::Shortcut) << r.message;
+  EXPECT_NE(r.message.find("longer than its warm start"), std::string::npos) << r.message;
+  EXPECT_LE(r.length_after, r.length_before + 1e-12);
+  EXPECT_TRUE(r.path.front().isApprox(path.front(), 1e-12));
+  EXPECT_TRUE(r.path.back().isApprox(path.back(), 1e-12));
+  EXPECT_GE(sampledClearance(scene, robot, bodies, r.path), o.margin_m - 1e-4);
+
+  // A wide detour round the same corner, with the default weights: Ipopt's path is shorter than
+  // the warm start, and used.
+  o.velocity_weight = SmoothingOptions{}.velocity_weight;
+  o.acceleration_weight = SmoothingOptions{}.acceleration_weight;
+  const Path wide = around(0.5);
+  const SmoothingResult d = smoothPath(clearance, wide, o);
+  EXPECT_FALSE(d.ipopt_longer) << d.message;
+  EXPECT_EQ(d.status, SmoothingStatus::Smoothed) << d.message;
+  EXPECT_GT(d.ipopt_iterations, 0);
+  EXPECT_LT(d.length_after, d.length_before);
+}
+
 TEST(Smoothing, BadInputIsAnError) {
   Passage p;
   SceneClearance clearance(p.scene, p.robot);
   EXPECT_THROW(smoothPath(clearance, {}, planarOptions()), GeometryError);
   EXPECT_THROW(smoothPath(clearance, {Eigen::Vector2d(0, 0)}, planarOptions()), GeometryError);
   EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, NAN)}, planarOptions()), GeometryError);
+  SmoothingOptions o = planarOptions();
+  o.progress_tolerance = -0.1;
+  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, o), GeometryError);
 }
 
 // segmentMotionBound is at least how far any point of a moving body travels along a straight

@@ -29,7 +29,9 @@
 // some room (never where halving cannot help: a piece's bound cannot exceed its ends'
 // clearance). When the shortcut path is one certified straight segment, that segment is the
 // exact optimum (evenly spaced points on it: no acceleration, least velocity term) and is
-// returned without Ipopt (status smoothed, 0 iterations). If Ipopt fails,
+// returned without Ipopt (status smoothed, closed_form, 0 iterations). Ipopt stops at its
+// best feasible iterate once that stops improving (progress_iterations). A result longer than
+// its warm start is not used (ipopt_longer; the shortcut path follows). If Ipopt fails,
 // the path is shortcut instead (straight segments accepted only with the same certificate), or
 // the original is kept; the result says which and why. Every result is replayed for collision at
 // a fine resolution (replayPath) before it is returned as smoothed or shortcut.
@@ -107,11 +109,14 @@ class SceneClearance : public ClearanceModel {
     BodyId id = -1;
     int link = -1;  // robot link that moves it
     Eigen::VectorXd L;
+    double radius_m = 0.0;  // every point of the body within this of its frame's origin
   };
   // d(p_W fixed on `link`)/dq, 3 x n.
   Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const;
   int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
   double floorGap(BodyId b) const;  // smallest gap of b's AABB to the floor's edges (x, y)
+  // At most floorGap: the gap of the ball of radius_m around the body's origin (no vertices).
+  double floorGapLowerBound(const Moving& mv) const;
 
   CollisionScene& scene_;
   RobotId robot_;
@@ -147,8 +152,15 @@ struct SmoothingOptions {
   // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
   double fix_direction_above = 0.005;
   // Ipopt (3.11, MUMPS; adaptive barrier with the probing oracle). 40: the narrow-passage test
-  // needs 31 with these options.
+  // needs 31 with these options (30 with the progress stop below).
   int max_iterations = 40;
+  // Once a feasible iterate (on every row) has been seen: a solve whose best feasible objective
+  // fell by less than progress_tolerance (relative) over the last progress_iterations iterations
+  // is stopped, and that iterate is the result (0: never). On the tidy-up examples (smoothing_bench,
+  // 3 seeds) 3 and 1 % take 30 % fewer iterations than Ipopt's own tests alone (879 against 1254),
+  // for a median length reduction of 2.37 % against 2.49 % (2 and 3 %: 767 iterations, 2.37 %).
+  int progress_iterations = 3;
+  double progress_tolerance = 0.01;
   // Ipopt's tol; it also stops at the first iterate within 10x of it (acceptable_tol, after 1
   // iteration). The smoothing needs no tight optimality: 1e-2 gives the same length reductions
   // on the tidy-up examples as 1e-3 with 3 acceptable iterations, in about 60 % of the iterations.
@@ -190,6 +202,11 @@ struct SmoothingResult {
   bool converged = false;
   int ipopt_iterations = 0;  // summed over the solves
   int ipopt_solves = 0;      // 1, or more when rows outside the active set had to be added
+  // The certified straight line between the ends, the exact optimum (no Ipopt; status smoothed).
+  bool closed_form = false;
+  // Ipopt's path was longer (W metric) than its warm start and was not used (message says so;
+  // status shortcut or original, from the fallbacks).
+  bool ipopt_longer = false;
   double ipopt_time_s = 0.0;
   double time_s = 0.0;  // everything: densification, Ipopt, fallbacks, replay
 };
