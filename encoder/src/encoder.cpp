@@ -5,8 +5,9 @@
 // c; exactly one per robot) and F[f][t] (fluent f). Step t (t = 1..k) goes from state t-1 to
 // state t: Mv[o][t], A[a][t] (pick access), B[b][t] (place access), H[h][t] (handover),
 // Pu[q][t], Go[c][t], S[s][c][t] (symbolic action s, its robot at c), Noop[t], with exactly one
-// of Mv / Pu / Go / S / Noop (with parallel_robots: of S, Noop or Par[t], and Mv / Pu / Go at most
-// one per robot; Inv[r][o][t] and Pr[o][p][r][t] for the forall conditions, docs/encoding.md
+// of Mv / Pu / Go / S / Noop, except for the S of actions with a held object, which happen inside
+// an Mv (at most one per step; docs/encoding.md) (with parallel_robots: of S, Noop or Par[t], and
+// Mv / Pu / Go at most one per robot; Inv[r][o][t] and Pr[o][p][r][t] for the forall conditions, docs/encoding.md
 // "Parallel steps"). T[c][t] ("a transit of step t ends at c"), the transfer-side
 // literals of motion blocks and the handover literals of blocks are auxiliary, created when
 // first needed; they are only implied by the action literals (or defined exactly) and appear
@@ -1035,8 +1036,7 @@ void Encoder::Impl::encodeTransitConflict(const ConfigConflict& cc, int t) {
   holdsDuringMotion(c, cc.placed, robotOf(cc.config), t);
   s.addClause(c);
   // Nor where a Move stops for a held-object action (nothing else moves in that step).
-  if (cc.placed.object != -1)
-    for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
+  for (std::size_t a = 0; a < task.symbolic_actions.size(); ++a) {
       const SymbolicAction& sa = task.symbolic_actions[a];
       if (!held(static_cast<int>(a)) || sa.held_object == cc.placed.object) continue;
       for (std::size_t i = 0; i < sa.configs.size() && i < step(t).sym[a].size(); ++i)

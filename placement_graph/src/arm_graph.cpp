@@ -158,16 +158,19 @@ class ArmBuilder {
   // in a stack of at most levels_ objects, at most max_stack_heights of them per object: first
   // 0, its chain offset (the exact height of its 'on' goal) and its initial offset, then standing
   // on another object at that object's chain or initial offset, then the rest by the fewest
-  // objects below and the lowest sum. Sums within height_tolerance_m of one another are one
-  // offset, the first one met (the chain and initial offsets first, so those stay exact).
+  // objects below and the lowest sum. An enumerated sum within height_tolerance_m of an offset
+  // already met is that offset; 0, the chain and the initial offsets are never moved (two of
+  // them snapped in opposite directions would leave a goal tower without its support).
   void levelOffsets(ArmGraph& g) {
     const int n = static_cast<int>(p_.objects.size());
     const double gap = options_.rest_gap_m, tol = options_.height_tolerance_m;
     std::vector<double> reps;
-    auto rep = [&](double v) {
+    constexpr double kExact = 1e-9;
+    auto rep = [&](double v, double within) {
       int best = -1;
       for (std::size_t i = 0; i < reps.size(); ++i)
-        if (std::abs(reps[i] - v) <= tol && (best < 0 || std::abs(reps[i] - v) < std::abs(reps[best] - v))) best = static_cast<int>(i);
+        if (std::abs(reps[i] - v) <= within && (best < 0 || std::abs(reps[i] - v) < std::abs(reps[best] - v)))
+          best = static_cast<int>(i);
       if (best >= 0) return best;
       reps.push_back(v);
       return static_cast<int>(reps.size()) - 1;
@@ -181,10 +184,10 @@ class ArmBuilder {
       chain_offset[a] = z;
     }
     std::vector<int> chain_rep(n, -1), initial_rep(n, -1);
-    rep(0.0);
+    rep(0.0, kExact);
     for (int o = 0; o < n; ++o) {
-      if (chain_offset[o] >= 0) chain_rep[o] = rep(chain_offset[o]);
-      initial_rep[o] = rep(initial_offset_[o]);
+      if (chain_offset[o] >= 0) chain_rep[o] = rep(chain_offset[o], kExact);
+      initial_rep[o] = rep(initial_offset_[o], kExact);
     }
     std::vector<std::vector<int>> allowed(n);  // per object: representative indices
     for (int o = 0; o < n; ++o) {
@@ -215,7 +218,7 @@ class ArmBuilder {
       std::vector<int>& mine = allowed[o];
       auto take = [&](double v, bool forced) {
         if (!forced && static_cast<int>(mine.size()) >= options_.max_stack_heights) return;
-        const int r = rep(v);
+        const int r = rep(v, forced ? kExact : tol);
         if (std::find(mine.begin(), mine.end(), r) == mine.end()) mine.push_back(r);
       };
       take(0.0, true);

@@ -33,9 +33,6 @@ double clearanceAt(const ArmGraph& g, int c) {
   return lift;
 }
 
-// Mobile base: before a base motion the base backs straight out this far from its station (the
-// arm and what it holds leave the table's edge) and drives forward into the next one.
-constexpr double kBackOff_m = 0.4;
 constexpr double kBaseStep = 0.02;  // m and rad between checked states (the validator's step)
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }

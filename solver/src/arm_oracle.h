@@ -39,6 +39,10 @@
 
 namespace weave {
 
+// Mobile base: before a base motion the base backs straight out this far from its station (the
+// arm and what it holds leave the table's edge) and drives forward into the next one.
+constexpr double kBackOff_m = 0.4;
+
 class ArmOracle : public MotionOracle {
  public:
   ArmOracle(const placement_graph::ArmGraph& graph, const geometry::JointPlannerOptions& options);

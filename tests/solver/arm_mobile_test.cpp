@@ -31,8 +31,6 @@ const std::string kClutterPb1 = WEAVE_SOURCE_DIR "/examples/lagriffoul/clutter_p
 const std::string kDetour = WEAVE_SOURCE_DIR "/examples/panda_mobile/detour.yaml";
 // detour.yaml's wall: x in [-0.05, 0.05], y in [-2, 2]; the floor's edges at y = +-3.
 constexpr double kWallHalfLength_m = 2.0;
-// ArmOracle's back-out distance: the straight legs run between the back-out points.
-constexpr double kBackOff_m = 0.4;
 
 int objectIndex(const Problem& p, const std::string& name) {
   for (std::size_t i = 0; i < p.objects.size(); ++i)
@@ -187,6 +185,7 @@ bool robotTouches(ProblemScene& ps, const Vector3d& xyt, const Eigen::VectorXd& 
 // into the wall: the point where the route crosses x = 0 is inside the wall, and the robot there
 // touches it.
 void expectEveryStraightLegHitsTheWall(const Problem& p, const Vector3d& A, const Vector3d& B) {
+  // The straight legs run between ArmOracle's back-out points.
   const Vector2d out_a = A.head<2>() - kBackOff_m * Vector2d(std::cos(A.z()), std::sin(A.z()));
   const Vector2d out_b = B.head<2>() - kBackOff_m * Vector2d(std::cos(B.z()), std::sin(B.z()));
   ASSERT_LT(out_a.x(), -0.05);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -336,6 +337,67 @@ TEST_F(ArmStackingFileTest, ManyHeightsAreCappedAndTheTowerSolved) {
   const SolveResult r = solve(p, fastOptions());
   ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;
   EXPECT_EQ(movedObjects(r.plan), (std::vector<std::string>{"b3", "b4", "b5", "b6"}));
+  const ValidationResult v = validatePlan(p, r.plan);
+  EXPECT_TRUE(v.ok) << v.message;
+}
+
+// Heights within the 1 mm tolerance of one another along the goal chain (found in review): y's
+// goal height (on z, 3.09 cm) is 0.9 mm above p's initial height (on q, 3.00 cm), x's (on y) 0.9
+// mm below r's initial height (on s, 7.38 cm). Snapped to those, x's goal would float 1.8 mm over
+// y's top and have no support; goal and initial heights are therefore never snapped.
+TEST_F(ArmStackingFileTest, NearlyEqualHeightsKeepTheGoalTowerSupported) {
+  std::string text;
+  {
+    std::ifstream in(kSussman);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const std::string head = text.substr(0, text.find("objects:"));
+  std::string robot = text.substr(text.find("robots:"));
+  robot = robot.substr(0, robot.find("goals:"));
+  robot.replace(robot.find("urdf: ../robots"), std::string("urdf: ../robots").size(), "urdf: " WEAVE_SOURCE_DIR "/examples/robots");
+  struct Box {
+    const char* name;
+    double x, y, h;
+    const char* on;  // the box it starts on, or nullptr
+  };
+  const std::vector<Box> boxes = {{"s", 0.4, -0.2, 0.0738, nullptr}, {"r", 0.4, -0.2, 0.03, "s"},
+                                  {"q", 0.6, -0.2, 0.03, nullptr},    {"p", 0.6, -0.2, 0.03, "q"},
+                                  {"z", 0.4, 0.2, 0.0309, nullptr},   {"y", 0.6, 0.2, 0.04, nullptr},
+                                  {"x", 0.5, 0.0, 0.03, nullptr}};
+  std::string objects = "objects:\n";
+  std::map<std::string, double> top;
+  for (const Box& b : boxes) {
+    const double bottom = b.on ? top[b.on] + kGap_m : kTableTop_m + kGap_m;
+    top[b.name] = bottom + b.h;
+    objects += std::string("  - {name: ") + b.name + ", class: block, shape: {box: [0.05, 0.05, " + std::to_string(b.h) +
+               "]}, pose: [" + std::to_string(b.x) + ", " + std::to_string(b.y) + ", " + std::to_string(bottom + b.h / 2) +
+               ", 0, 0, 0], grasps: {generate: [top]}}\n";
+  }
+  const Problem p = loadProblem(write("near_heights.yaml", head + objects + robot + "goals:\n  - {object: y, on: z}\n  - {object: x, on: y}\n"));
+  const ArmGraph g = buildArmGraph(p, ArmGraphOptions{});
+  ASSERT_EQ(g.infeasible_reason, "");
+  const int x = objectIndex(p, "x"), y = objectIndex(p, "y");
+  const auto& x_goal = g.task.objects[x].goal_placements;
+  ASSERT_FALSE(x_goal.empty());
+  const auto& y_goal = g.task.objects[y].goal_placements;
+  for (int pl : x_goal) {
+    bool on_y_goal = false;  // exactly on y's top at one of y's goal placements
+    for (const auto& req : g.task.supports)
+      if (req.top == Placed{x, pl})
+        for (const Placed& below : req.supports) {
+          EXPECT_EQ(below.object, y);
+          const double gap_m = bottomOf(p, g, x, pl) - topOf(p, g, y, below.placement);
+          EXPECT_NEAR(gap_m, kGap_m, 0.001);  // height_tolerance_m
+          on_y_goal = on_y_goal || (std::count(y_goal.begin(), y_goal.end(), below.placement) > 0 &&
+                                    std::abs(gap_m - kGap_m) < 1e-9);
+        }
+    EXPECT_TRUE(on_y_goal) << g.placementName(x, pl);
+  }
+  const SolveResult r = solve(p, fastOptions());
+  ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;
+  EXPECT_EQ(movedObjects(r.plan), (std::vector<std::string>{"y", "x"}));
   const ValidationResult v = validatePlan(p, r.plan);
   EXPECT_TRUE(v.ok) << v.message;
 }

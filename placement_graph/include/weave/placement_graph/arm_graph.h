@@ -62,8 +62,9 @@ struct ArmGraphOptions {
   double rest_gap_m = 0.002;
   int max_levels = 8;           // objects in one stack (at most the number of objects)
   int max_stack_heights = 8;    // distinct bottom heights (levels) per object
-  // Stack heights this close are one level; below rest_gap_m / 2, so a support's top stays under
-  // what stands on it.
+  // Enumerated stack heights this close to one already met are that level (goal-chain and
+  // initial heights are never moved); at most rest_gap_m / 2, so a support's top stays under what
+  // stands on it.
   double height_tolerance_m = 0.001;
   int ik_attempts = 12;
   // Mobile base (a URDF arm on a planar base, docs/arms.md "Mobile base"): the stations of every
