@@ -35,6 +35,7 @@ weave_add_library(weave_problem
     src/problem_scene.cpp
     src/lagriffoul_import.cpp
     src/lagriffoul_pddl.cpp
+    src/sexpr.cpp
     src/problem_yaml_writer.cpp
   PUBLIC_DEPS weave_geometry
   PRIVATE_DEPS yaml-cpp tinyxml2::tinyxml2)

@@ -22,6 +22,7 @@ weave_add_test(geometry_tests
 weave_add_test(problem_tests
   SOURCES
     problem/loader_test.cpp
+    problem/sexpr_test.cpp
   DEPS weave_problem)
 
 # `weave check` on every malformed file under tests/data/malformed (expectations in EXPECTED.txt)

@@ -1,6 +1,7 @@
-// The PDDL reader: S-expressions with source locations, then domain and problem structure with
-// every name resolved (types, predicates, constants, objects, variables) and checked (arity,
-// duplicates, object types), each error at the token it is about.
+// The PDDL reader: S-expressions with source locations (weave/problem/sexpr.h, shared with the
+// benchmark importer), then domain and problem structure with every name resolved (types,
+// predicates, constants, objects, variables) and checked (arity, duplicates, object types), each
+// error at the token it is about.
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -8,9 +9,11 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "weave/encoder/pddl.h"
+#include "weave/problem/sexpr.h"
 
 namespace weave::encoder::pddl {
 
@@ -21,31 +24,23 @@ std::string where(const std::string& file, Loc loc) {
   return file + ":" + std::to_string(loc.line) + ":" + std::to_string(loc.column) + ": ";
 }
 
+// The index of the element named n, or -1.
+template <class T>
+int indexNamed(const std::vector<T>& elements, const std::string& n) {
+  for (std::size_t i = 0; i < elements.size(); ++i)
+    if (elements[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
 }  // namespace
 
 PddlError::PddlError(const std::string& file, Loc loc, const std::string& message)
     : std::runtime_error(where(file, loc) + message), file_(file), loc_(loc), message_(message) {}
 
-int Domain::findType(const std::string& n) const {
-  for (std::size_t i = 0; i < types.size(); ++i)
-    if (types[i].name == n) return static_cast<int>(i);
-  return -1;
-}
-int Domain::findPredicate(const std::string& n) const {
-  for (std::size_t i = 0; i < predicates.size(); ++i)
-    if (predicates[i].name == n) return static_cast<int>(i);
-  return -1;
-}
-int Domain::findFunction(const std::string& n) const {
-  for (std::size_t i = 0; i < functions.size(); ++i)
-    if (functions[i].name == n) return static_cast<int>(i);
-  return -1;
-}
-int Domain::findAction(const std::string& n) const {
-  for (std::size_t i = 0; i < actions.size(); ++i)
-    if (actions[i].name == n) return static_cast<int>(i);
-  return -1;
-}
+int Domain::findType(const std::string& n) const { return indexNamed(types, n); }
+int Domain::findPredicate(const std::string& n) const { return indexNamed(predicates, n); }
+int Domain::findFunction(const std::string& n) const { return indexNamed(functions, n); }
+int Domain::findAction(const std::string& n) const { return indexNamed(actions, n); }
 bool Domain::isSubtype(int type, int of) const {
   for (int t = type, guard = 0; t >= 0 && guard <= static_cast<int>(types.size()); t = types[t].parent, ++guard)
     if (t == of) return true;
@@ -65,98 +60,32 @@ std::string toString(const Domain& d, const Problem& p, const GroundAtom& a) {
 
 namespace {
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
+using sexpr::SExpr;
 
-struct SExpr {
-  bool is_list = false;
-  std::string atom;  // lower case
-  std::vector<SExpr> list;
-  Loc loc;
-  Loc end;  // of the closing ')'
-};
-
-class Reader {
- public:
-  Reader(const std::string& text, const std::string& file) : text_(text), file_(file) {}
-
-  // Exactly one top-level list.
-  SExpr readTop() {
-    skip();
-    if (pos_ >= text_.size()) throw PddlError(file_, {}, "the file is empty");
-    if (text_[pos_] != '(') throw PddlError(file_, loc(), "expected '(' at the start of the file");
-    SExpr top = read();
-    skip();
-    if (pos_ < text_.size()) {
-      if (text_[pos_] == ')') throw PddlError(file_, loc(), "unbalanced parentheses: ')' without a matching '('");
-      throw PddlError(file_, loc(), "unexpected text after the end of the definition");
+// Exactly one top-level list, the reader's errors worded for PDDL.
+SExpr readTop(const std::string& text, const std::string& file) {
+  sexpr::Reader reader(text);
+  try {
+    if (reader.atEnd()) throw PddlError(file, {}, "the file is empty");
+    if (reader.peek() != '(') throw PddlError(file, reader.pos(), "expected '(' at the start of the file");
+    SExpr top = reader.read();
+    if (!reader.atEnd()) {
+      if (reader.peek() == ')') reader.read();  // throws: unmatched
+      throw PddlError(file, reader.pos(), "unexpected text after the end of the definition");
     }
     return top;
-  }
-
- private:
-  Loc loc() const { return {line_, col_}; }
-  void advance() {
-    if (text_[pos_] == '\n') {
-      ++line_;
-      col_ = 1;
-    } else {
-      ++col_;
+  } catch (const sexpr::SyntaxError& e) {
+    switch (e.kind()) {
+      case sexpr::SyntaxError::Kind::UnclosedList:
+        throw PddlError(file, e.pos(), "unbalanced parentheses: this '(' is never closed");
+      case sexpr::SyntaxError::Kind::UnmatchedClose:
+        throw PddlError(file, e.pos(), "unbalanced parentheses: ')' without a matching '('");
+      case sexpr::SyntaxError::Kind::TooDeep:
+        throw PddlError(file, e.pos(), "parentheses nested deeper than " + std::to_string(sexpr::Reader::kMaxDepth));
     }
-    ++pos_;
+    throw;
   }
-  void skip() {
-    while (pos_ < text_.size()) {
-      const char c = text_[pos_];
-      if (c == ';') {
-        while (pos_ < text_.size() && text_[pos_] != '\n') advance();
-      } else if (std::isspace(static_cast<unsigned char>(c))) {
-        advance();
-      } else {
-        break;
-      }
-    }
-  }
-  SExpr read(int depth = 0) {
-    SExpr e;
-    e.loc = loc();
-    // Bounded so that a pathological file gets an error, not a stack overflow.
-    if (depth > kMaxDepth) throw PddlError(file_, e.loc, "parentheses nested deeper than " + std::to_string(kMaxDepth));
-    if (text_[pos_] == '(') {
-      e.is_list = true;
-      advance();
-      for (;;) {
-        skip();
-        if (pos_ >= text_.size())
-          throw PddlError(file_, e.loc, "unbalanced parentheses: this '(' is never closed");
-        if (text_[pos_] == ')') {
-          e.end = loc();
-          advance();
-          return e;
-        }
-        e.list.push_back(read(depth + 1));
-      }
-    }
-    if (text_[pos_] == ')') throw PddlError(file_, loc(), "unbalanced parentheses: ')' without a matching '('");
-    std::string s;
-    while (pos_ < text_.size()) {
-      const char c = text_[pos_];
-      if (c == '(' || c == ')' || c == ';' || std::isspace(static_cast<unsigned char>(c))) break;
-      s += c;
-      advance();
-    }
-    e.atom = lower(s);
-    return e;
-  }
-
-  static constexpr int kMaxDepth = 500;
-  const std::string& text_;
-  const std::string& file_;
-  std::size_t pos_ = 0;
-  int line_ = 1, col_ = 1;
-};
+}
 
 bool isAtom(const SExpr& e, const char* s) { return !e.is_list && e.atom == s; }
 
@@ -169,10 +98,22 @@ bool isName(const std::string& s) {
 
 bool isVariable(const std::string& s) { return s.size() >= 2 && s[0] == '?' && isName(s.substr(1)); }
 
-// Shared by the domain and the problem parser.
+// Shared by the domain and the problem parser, formulas included: a domain's conditions (in
+// actions) and a problem's goal differ only in the constants they may name (`Constants`) and in
+// that an action's condition may be mistaken for one of its effects (`in_actions`).
 class Parser {
  public:
-  Parser(const std::string& file) : file_(file) {}
+  // The constants a formula names, by index: the domain's, or the problem's objects (which begin
+  // with the domain's constants); and how errors speak of them.
+  struct Constants {
+    const std::vector<std::string>& names;
+    const std::vector<int>& types;
+    const char* noun;        // "undeclared NOUN 'c'"
+    const char* list_error;  // for a list where a constant belongs
+  };
+
+  Parser(const std::string& file, const Domain& domain, Constants constants, bool in_actions)
+      : file_(file), domain_(domain), constants_(constants), in_actions_(in_actions) {}
 
   [[noreturn]] void fail(Loc l, const std::string& msg) const { throw PddlError(file_, l, msg); }
 
@@ -198,15 +139,36 @@ class Parser {
     return expectName(top.list[1].list[1], std::string(kind) + " name");
   }
 
-  // A typed list "a b - t c" of names (or variables) starting at list[from]; types resolved by
-  // `type_of` (which reports unknown types). Untyped entries get type 0 (object).
+  // The sections "(:keyword ...)" after the header, each to handle(section, keyword); a keyword
+  // in `unique` may appear once. `example` and `keyword_example` go into the errors.
+  void sections(const SExpr& top, const char* example, const char* keyword_example,
+                const std::set<std::string>& unique,
+                const std::function<void(const SExpr&, const std::string&)>& handle) const {
+    std::set<std::string> seen;
+    for (std::size_t i = 2; i < top.list.size(); ++i) {
+      const SExpr& s = expectList(top.list[i], "a section such as '(" + std::string(example) + " ...)'");
+      if (s.list.empty() || s.list[0].is_list)
+        fail(s.loc, "expected a section keyword such as '" + std::string(keyword_example) + "'");
+      const std::string& key = s.list[0].atom;
+      if (unique.count(key) && !seen.insert(key).second) fail(s.loc, "section '" + key + "' appears twice");
+      handle(s, key);
+    }
+  }
+
+  int typeOf(const SExpr& t) const {
+    const int i = domain_.findType(t.atom);
+    if (i < 0) fail(t.loc, "undeclared type '" + t.atom + "'");
+    return i;
+  }
+
+  // A typed list "a b - t c" of names (or variables) starting at list[from]. Untyped entries get
+  // type 0 (object).
   struct TypedName {
     std::string name;
     int type = 0;
     Loc loc, type_loc;
   };
-  std::vector<TypedName> typedList(const SExpr& list, std::size_t from, bool variables,
-                                   const std::function<int(const SExpr&)>& type_of) const {
+  std::vector<TypedName> typedList(const SExpr& list, std::size_t from, bool variables) const {
     std::vector<TypedName> out;
     std::size_t pending = 0;  // entries without a type yet
     for (std::size_t i = from; i < list.list.size(); ++i) {
@@ -220,7 +182,7 @@ class Parser {
             fail(t.loc, "unsupported: '(either ...)' types");
           fail(t.loc, "expected a type name after '-'");
         }
-        const int type = type_of(t);
+        const int type = typeOf(t);
         for (std::size_t k = out.size() - pending; k < out.size(); ++k) {
           out[k].type = type;
           out[k].type_loc = t.loc;
@@ -240,42 +202,148 @@ class Parser {
     return out;
   }
 
+  std::vector<Param> params(const SExpr& list, std::size_t from) const {
+    std::vector<Param> out;
+    for (const TypedName& n : typedList(list, from, true)) out.push_back({n.name, n.type, n.loc});
+    return out;
+  }
+
+  void checkArgCount(const SExpr& head, const std::string& name, std::size_t given, std::size_t expected) const {
+    if (given != expected)
+      fail(head.loc, "wrong number of arguments for '" + name + "': " + std::to_string(given) + " given, " +
+                         std::to_string(expected) + " expected");
+  }
+
+  // A constant (its index in Constants), never a variable.
+  int constant(const SExpr& e) const {
+    if (e.is_list) fail(e.loc, constants_.list_error);
+    if (!e.atom.empty() && e.atom[0] == '?') fail(e.loc, "unbound variable '" + e.atom + "'");
+    for (std::size_t i = 0; i < constants_.names.size(); ++i)
+      if (constants_.names[i] == e.atom) return static_cast<int>(i);
+    fail(e.loc, "undeclared " + std::string(constants_.noun) + " '" + e.atom + "'");
+  }
+
+  // A constant of the wrong type can never satisfy the predicate: a mistake in the file.
+  // (A variable of a wider type is fine: PDDL reads such atoms as false for other objects.)
+  void checkType(int c, int type, Loc l, const std::string& what, std::size_t i) const {
+    const int has = constants_.types[c];
+    if (!domain_.isSubtype(has, type))
+      fail(l, "'" + constants_.names[c] + "' is of type '" + domain_.types[has].name + "', but argument " +
+                  std::to_string(i) + " of '" + what + "' is of type '" + domain_.types[type].name + "'");
+  }
+
+  // Terms, atoms and formulas over a scope of variables.
+  Term term(const SExpr& e, const std::vector<Param>& scope) const {
+    if (!e.is_list && !e.atom.empty() && e.atom[0] == '?') {
+      for (int i = static_cast<int>(scope.size()) - 1; i >= 0; --i)
+        if (scope[i].name == e.atom) return {true, i, e.loc};
+      fail(e.loc, "unbound variable '" + e.atom + "'");
+    }
+    return {false, constant(e), e.loc};
+  }
+
+  Atom atom(const SExpr& e, const std::vector<Param>& scope) const {
+    if (e.list.empty()) fail(e.loc, "expected a predicate");
+    const SExpr& head = e.list[0];
+    if (head.is_list) fail(head.loc, "expected a predicate name, got a list");
+    const int p = domain_.findPredicate(head.atom);
+    if (p < 0) fail(head.loc, "undeclared predicate '" + head.atom + "'");
+    const Predicate& pred = domain_.predicates[p];
+    checkArgCount(head, pred.name, e.list.size() - 1, pred.params.size());
+    Atom a{p, {}, e.loc};
+    for (std::size_t i = 1; i < e.list.size(); ++i) {
+      a.args.push_back(term(e.list[i], scope));
+      const Term& t = a.args.back();
+      if (!t.is_var) checkType(t.index, pred.params[i - 1].type, t.loc, pred.name, i);
+    }
+    return a;
+  }
+
+  // Quantified variables get indices after the scope they extend.
+  std::vector<Param> quantified(const SExpr& e, const std::vector<Param>& scope, std::vector<Param>& extended) const {
+    if (e.list.size() != 3) fail(e.loc, "expected '(" + e.list[0].atom + " (?vars) body)'");
+    const SExpr& vars = expectList(e.list[1], "the quantified variables");
+    std::vector<Param> v = params(vars, 0);
+    extended = scope;
+    extended.insert(extended.end(), v.begin(), v.end());
+    return v;
+  }
+
+  Formula formula(const SExpr& e, const std::vector<Param>& scope) const {
+    Formula f;
+    f.loc = e.loc;
+    if (!e.is_list) fail(e.loc, "expected a formula in parentheses, got '" + e.atom + "'");
+    if (e.list.empty()) return f;  // () is true
+    const SExpr& head = e.list[0];
+    if (head.is_list) fail(head.loc, "expected a predicate or a connective, got a list");
+    const std::string& h = head.atom;
+    auto arity = [&](std::size_t n) {
+      if (e.list.size() != n + 1)
+        fail(head.loc, "'" + h + "' takes " + std::to_string(n) + " argument" + (n == 1 ? "" : "s") + ", got " +
+                           std::to_string(e.list.size() - 1));
+    };
+    if (h == "and" || h == "or") {
+      f.kind = h == "and" ? Formula::Kind::And : Formula::Kind::Or;
+      for (std::size_t i = 1; i < e.list.size(); ++i) f.children.push_back(formula(e.list[i], scope));
+    } else if (h == "not") {
+      arity(1);
+      f.kind = Formula::Kind::Not;
+      f.children.push_back(formula(e.list[1], scope));
+    } else if (h == "imply") {
+      arity(2);
+      f.kind = Formula::Kind::Imply;
+      f.children.push_back(formula(e.list[1], scope));
+      f.children.push_back(formula(e.list[2], scope));
+    } else if (h == "exists" || h == "forall") {
+      f.kind = h == "exists" ? Formula::Kind::Exists : Formula::Kind::Forall;
+      std::vector<Param> extended;
+      f.vars = quantified(e, scope, extended);
+      f.first_var = static_cast<int>(scope.size());
+      f.children.push_back(formula(e.list[2], extended));
+    } else if (h == "=") {
+      arity(2);
+      f.kind = Formula::Kind::Equal;
+      f.args = {term(e.list[1], scope), term(e.list[2], scope)};
+    } else if (in_actions_ && (h == "when" || h == "increase" || h == "decrease" || h == "assign")) {
+      fail(head.loc, "'" + h + "' is an effect, not a condition");
+    } else {
+      Atom a = atom(e, scope);
+      f.kind = Formula::Kind::Atom;
+      f.predicate = a.predicate;
+      f.args = std::move(a.args);
+    }
+    return f;
+  }
+
  protected:
   const std::string& file_;
+  const Domain& domain_;
+  const Constants constants_;
+  const bool in_actions_;
 };
 
 class DomainParser : public Parser {
  public:
-  DomainParser(const std::string& file, Domain& d) : Parser(file), d_(d) {}
+  DomainParser(const std::string& file, Domain& d)
+      : Parser(file, d, {d.constants, d.constant_types, "constant", "expected a variable or a constant, got a list"},
+               true),
+        d_(d) {}
 
   void parse(const SExpr& top) {
     d_.file = file_;
     d_.name = header(top, "domain");
     d_.types.push_back({"object", -1, {}});
-    bool seen_types = false, seen_constants = false, seen_predicates = false, seen_functions = false;
-    bool seen_requirements = false;
-    for (std::size_t i = 2; i < top.list.size(); ++i) {
-      const SExpr& s = expectList(top.list[i], "a section such as '(:predicates ...)'");
-      if (s.list.empty() || s.list[0].is_list) fail(s.loc, "expected a section keyword such as ':action'");
-      const std::string& key = s.list[0].atom;
-      auto once = [&](bool& seen) {
-        if (seen) fail(s.loc, "section '" + key + "' appears twice");
-        seen = true;
-      };
+    const std::set<std::string> unique = {":requirements", ":types", ":constants", ":predicates", ":functions"};
+    sections(top, ":predicates", ":action", unique, [&](const SExpr& s, const std::string& key) {
       if (key == ":requirements") {
-        once(seen_requirements);
         requirements(s);
       } else if (key == ":types") {
-        once(seen_types);
         types(s);
       } else if (key == ":constants") {
-        once(seen_constants);
         constants(s);
       } else if (key == ":predicates") {
-        once(seen_predicates);
         predicates(s);
       } else if (key == ":functions") {
-        once(seen_functions);
         functions(s);
       } else if (key == ":action") {
         action(s);
@@ -284,16 +352,10 @@ class DomainParser : public Parser {
       } else {
         fail(s.list[0].loc, "unknown keyword '" + key + "'");
       }
-    }
+    });
   }
 
  private:
-  int typeOf(const SExpr& t) const {
-    const int i = d_.findType(t.atom);
-    if (i < 0) fail(t.loc, "undeclared type '" + t.atom + "'");
-    return i;
-  }
-
   void requirements(const SExpr& s) {
     Requirements& r = d_.requirements;
     for (std::size_t i = 1; i < s.list.size(); ++i) {
@@ -346,7 +408,7 @@ class DomainParser : public Parser {
       if (!isName(n)) fail(l, "'" + n + "' is not a valid type name");
       declare(n, l);
     }
-    names = typedList(s, 1, false, [&](const SExpr& t) { return typeOf(t); });
+    names = typedList(s, 1, false);
     for (const TypedName& n : names) {
       if (n.name == "object") {
         if (n.type != 0) fail(n.loc, "the type 'object' cannot have a parent");
@@ -362,18 +424,11 @@ class DomainParser : public Parser {
   }
 
   void constants(const SExpr& s) {
-    for (const TypedName& n : typedList(s, 1, false, [&](const SExpr& t) { return typeOf(t); })) {
+    for (const TypedName& n : typedList(s, 1, false)) {
       d_.constants.push_back(n.name);
       d_.constant_types.push_back(n.type);
       d_.constant_locs.push_back(n.loc);
     }
-  }
-
-  std::vector<Param> params(const SExpr& list, std::size_t from) const {
-    std::vector<Param> out;
-    for (const TypedName& n : typedList(list, from, true, [&](const SExpr& t) { return typeOf(t); }))
-      out.push_back({n.name, n.type, n.loc});
-    return out;
   }
 
   void predicates(const SExpr& s) {
@@ -407,105 +462,6 @@ class DomainParser : public Parser {
     }
   }
 
-  // Terms, atoms and formulas over a scope of variables.
-  Term term(const SExpr& e, const std::vector<Param>& scope) const {
-    if (e.is_list) fail(e.loc, "expected a variable or a constant, got a list");
-    if (!e.atom.empty() && e.atom[0] == '?') {
-      for (int i = static_cast<int>(scope.size()) - 1; i >= 0; --i)
-        if (scope[i].name == e.atom) return {true, i, e.loc};
-      fail(e.loc, "unbound variable '" + e.atom + "'");
-    }
-    for (std::size_t i = 0; i < d_.constants.size(); ++i)
-      if (d_.constants[i] == e.atom) return {false, static_cast<int>(i), e.loc};
-    fail(e.loc, "undeclared constant '" + e.atom + "'");
-  }
-
-  int termType(const Term& t, const std::vector<Param>& scope) const {
-    return t.is_var ? scope[t.index].type : d_.constant_types[t.index];
-  }
-
-  Atom atom(const SExpr& e, const std::vector<Param>& scope) const {
-    if (e.list.empty()) fail(e.loc, "expected a predicate");
-    const SExpr& head = e.list[0];
-    if (head.is_list) fail(head.loc, "expected a predicate name, got a list");
-    const int p = d_.findPredicate(head.atom);
-    if (p < 0) fail(head.loc, "undeclared predicate '" + head.atom + "'");
-    const Predicate& pred = d_.predicates[p];
-    if (e.list.size() - 1 != pred.params.size())
-      fail(head.loc, "wrong number of arguments for '" + pred.name + "': " + std::to_string(e.list.size() - 1) +
-                         " given, " + std::to_string(pred.params.size()) + " expected");
-    Atom a{p, {}, e.loc};
-    for (std::size_t i = 1; i < e.list.size(); ++i) {
-      a.args.push_back(term(e.list[i], scope));
-      const Term& t = a.args.back();
-      // A constant of the wrong type can never satisfy the predicate: a mistake in the file.
-      // (A variable of a wider type is fine: PDDL reads such atoms as false for other objects.)
-      if (!t.is_var && !d_.isSubtype(d_.constant_types[t.index], pred.params[i - 1].type))
-        fail(t.loc, "'" + d_.constants[t.index] + "' is of type '" + d_.types[d_.constant_types[t.index]].name +
-                        "', but argument " + std::to_string(i) + " of '" + pred.name + "' is of type '" +
-                        d_.types[pred.params[i - 1].type].name + "'");
-    }
-    return a;
-  }
-
-  // Quantified variables get indices after the scope they extend.
-  std::vector<Param> quantified(const SExpr& e, const std::vector<Param>& scope, std::vector<Param>& extended) const {
-    if (e.list.size() != 3) fail(e.loc, "expected '(" + e.list[0].atom + " (?vars) body)'");
-    const SExpr& vars = expectList(e.list[1], "the quantified variables");
-    std::vector<Param> v = params(vars, 0);
-    extended = scope;
-    extended.insert(extended.end(), v.begin(), v.end());
-    return v;
-  }
-
- public:
-  Formula formula(const SExpr& e, const std::vector<Param>& scope) const {
-    Formula f;
-    f.loc = e.loc;
-    if (!e.is_list) fail(e.loc, "expected a formula in parentheses, got '" + e.atom + "'");
-    if (e.list.empty()) return f;  // () is true
-    const SExpr& head = e.list[0];
-    if (head.is_list) fail(head.loc, "expected a predicate or a connective, got a list");
-    const std::string& h = head.atom;
-    auto arity = [&](std::size_t n) {
-      if (e.list.size() != n + 1)
-        fail(head.loc, "'" + h + "' takes " + std::to_string(n) + " argument" + (n == 1 ? "" : "s") + ", got " +
-                           std::to_string(e.list.size() - 1));
-    };
-    if (h == "and" || h == "or") {
-      f.kind = h == "and" ? Formula::Kind::And : Formula::Kind::Or;
-      for (std::size_t i = 1; i < e.list.size(); ++i) f.children.push_back(formula(e.list[i], scope));
-    } else if (h == "not") {
-      arity(1);
-      f.kind = Formula::Kind::Not;
-      f.children.push_back(formula(e.list[1], scope));
-    } else if (h == "imply") {
-      arity(2);
-      f.kind = Formula::Kind::Imply;
-      f.children.push_back(formula(e.list[1], scope));
-      f.children.push_back(formula(e.list[2], scope));
-    } else if (h == "exists" || h == "forall") {
-      f.kind = h == "exists" ? Formula::Kind::Exists : Formula::Kind::Forall;
-      std::vector<Param> extended;
-      f.vars = quantified(e, scope, extended);
-      f.first_var = static_cast<int>(scope.size());
-      f.children.push_back(formula(e.list[2], extended));
-    } else if (h == "=") {
-      arity(2);
-      f.kind = Formula::Kind::Equal;
-      f.args = {term(e.list[1], scope), term(e.list[2], scope)};
-    } else if (h == "when" || h == "increase" || h == "decrease" || h == "assign") {
-      fail(head.loc, "'" + h + "' is an effect, not a condition");
-    } else {
-      Atom a = atom(e, scope);
-      f.kind = Formula::Kind::Atom;
-      f.predicate = a.predicate;
-      f.args = std::move(a.args);
-    }
-    return f;
-  }
-
- private:
   void literal(const SExpr& e, const std::vector<Param>& scope, Effect& out) const {
     if (!e.is_list || e.list.empty()) fail(e.loc, "expected an effect literal such as '(on ?x ?y)'");
     if (isAtom(e.list[0], "not")) {
@@ -583,10 +539,7 @@ class DomainParser : public Parser {
         const int fn = d_.findFunction(amount.list[0].atom);
         if (fn < 0) fail(amount.list[0].loc, "undeclared function '" + amount.list[0].atom + "'");
         if (fn == d_.total_cost) fail(amount.list[0].loc, "total-cost cannot be an action's cost");
-        if (amount.list.size() - 1 != d_.functions[fn].params.size())
-          fail(amount.list[0].loc, "wrong number of arguments for '" + d_.functions[fn].name + "': " +
-                                       std::to_string(amount.list.size() - 1) + " given, " +
-                                       std::to_string(d_.functions[fn].params.size()) + " expected");
+        checkArgCount(amount.list[0], d_.functions[fn].name, amount.list.size() - 1, d_.functions[fn].params.size());
         a.cost.function = fn;
         for (std::size_t i = 1; i < amount.list.size(); ++i) a.cost.args.push_back(term(amount.list[i], scope));
       }
@@ -645,52 +598,45 @@ class DomainParser : public Parser {
 
 class ProblemParser : public Parser {
  public:
-  ProblemParser(const std::string& file, const Domain& d, Problem& p) : Parser(file), d_(d), p_(p) {}
+  ProblemParser(const std::string& file, const Domain& d, Problem& p)
+      : Parser(file, d, {p.objects, p.object_types, "object", "expected an object name, got a list"}, false),
+        p_(p) {}
 
   void parse(const SExpr& top) {
     p_.file = file_;
     p_.name = header(top, "problem");
-    for (std::size_t i = 0; i < d_.constants.size(); ++i) {
-      p_.objects.push_back(d_.constants[i]);
-      p_.object_types.push_back(d_.constant_types[i]);
+    for (std::size_t i = 0; i < domain_.constants.size(); ++i) {
+      p_.objects.push_back(domain_.constants[i]);
+      p_.object_types.push_back(domain_.constant_types[i]);
       p_.object_locs.push_back({});
     }
-    bool seen_domain = false, seen_objects = false, seen_init = false, seen_goal = false, seen_metric = false;
+    bool seen_domain = false;
     const SExpr* init = nullptr;
     const SExpr* goal = nullptr;
-    for (std::size_t i = 2; i < top.list.size(); ++i) {
-      const SExpr& s = expectList(top.list[i], "a section such as '(:init ...)'");
-      if (s.list.empty() || s.list[0].is_list) fail(s.loc, "expected a section keyword such as ':init'");
-      const std::string& key = s.list[0].atom;
-      auto once = [&](bool& seen) {
-        if (seen) fail(s.loc, "section '" + key + "' appears twice");
-        seen = true;
-      };
+    // Not :requirements: the domain's govern, and a problem may repeat them.
+    const std::set<std::string> unique = {":domain", ":objects", ":init", ":goal", ":metric"};
+    sections(top, ":init", ":init", unique, [&](const SExpr& s, const std::string& key) {
       if (key == ":domain") {
-        once(seen_domain);
+        seen_domain = true;
         if (s.list.size() != 2) fail(s.loc, "expected '(:domain NAME)'");
         const std::string n = expectName(s.list[1], "domain name");
         p_.domain_name = n;
-        if (n != d_.name)
-          fail(s.list[1].loc, "the problem is for domain '" + n + "', but " + d_.file + " defines domain '" + d_.name + "'");
+        if (n != domain_.name)
+          fail(s.list[1].loc, "the problem is for domain '" + n + "', but " + domain_.file + " defines domain '" +
+                                  domain_.name + "'");
       } else if (key == ":requirements") {
-        // The domain's requirements govern; a problem may repeat them.
       } else if (key == ":objects") {
-        once(seen_objects);
         objects(s);
       } else if (key == ":init") {
-        once(seen_init);
         init = &s;
       } else if (key == ":goal") {
-        once(seen_goal);
         goal = &s;
       } else if (key == ":metric") {
-        once(seen_metric);
         metric(s);
       } else {
         fail(s.list[0].loc, "unknown keyword '" + key + "'");
       }
-    }
+    });
     if (!seen_domain) fail(top.loc, "missing '(:domain NAME)'");
     if (init) initial(*init);
     if (!goal) fail(top.loc, "missing '(:goal ...)'");
@@ -700,15 +646,10 @@ class ProblemParser : public Parser {
 
  private:
   void objects(const SExpr& s) {
-    auto type_of = [&](const SExpr& t) {
-      const int i = d_.findType(t.atom);
-      if (i < 0) fail(t.loc, "undeclared type '" + t.atom + "'");
-      return i;
-    };
-    for (const TypedName& n : typedList(s, 1, false, type_of)) {
+    for (const TypedName& n : typedList(s, 1, false)) {
       const int prev = p_.findObject(n.name);
       if (prev >= 0) {
-        if (prev < static_cast<int>(d_.constants.size()))
+        if (prev < static_cast<int>(domain_.constants.size()))
           fail(n.loc, "duplicate name '" + n.name + "' (a constant of the domain)");
         fail(n.loc, "duplicate name '" + n.name + "' (first used at line " + std::to_string(p_.object_locs[prev].line) + ")");
       }
@@ -718,36 +659,12 @@ class ProblemParser : public Parser {
     }
   }
 
-  int object(const SExpr& e) const {
-    if (e.is_list) fail(e.loc, "expected an object name, got a list");
-    if (!e.atom.empty() && e.atom[0] == '?') fail(e.loc, "unbound variable '" + e.atom + "'");
-    const int o = p_.findObject(e.atom);
-    if (o < 0) fail(e.loc, "undeclared object '" + e.atom + "'");
-    return o;
-  }
-
-  void checkType(int o, int type, Loc l, const std::string& what, std::size_t i) const {
-    if (!d_.isSubtype(p_.object_types[o], type))
-      fail(l, "'" + p_.objects[o] + "' is of type '" + d_.types[p_.object_types[o]].name + "', but argument " +
-                  std::to_string(i) + " of '" + what + "' is of type '" + d_.types[type].name + "'");
-  }
-
   GroundAtom groundAtom(const SExpr& e) const {
     if (!e.is_list || e.list.empty()) fail(e.loc, "expected a fact such as '(on a b)'");
-    const SExpr& head = e.list[0];
-    if (head.is_list) fail(head.loc, "expected a predicate name, got a list");
-    const int p = d_.findPredicate(head.atom);
-    if (p < 0) fail(head.loc, "undeclared predicate '" + head.atom + "'");
-    const Predicate& pred = d_.predicates[p];
-    if (e.list.size() - 1 != pred.params.size())
-      fail(head.loc, "wrong number of arguments for '" + pred.name + "': " + std::to_string(e.list.size() - 1) +
-                         " given, " + std::to_string(pred.params.size()) + " expected");
-    GroundAtom a{p, {}};
-    for (std::size_t i = 1; i < e.list.size(); ++i) {
-      a.args.push_back(object(e.list[i]));
-      checkType(a.args.back(), pred.params[i - 1].type, e.list[i].loc, pred.name, i);
-    }
-    return a;
+    const Atom a = atom(e, {});
+    GroundAtom g{a.predicate, {}};
+    for (const Term& t : a.args) g.args.push_back(t.index);
+    return g;
   }
 
   void initial(const SExpr& s) {
@@ -757,26 +674,24 @@ class ProblemParser : public Parser {
         if (e.list.size() != 3 || !e.list[1].is_list || e.list[1].list.empty() || e.list[2].is_list)
           fail(e.loc, "expected '(= (function args) number)'");
         const SExpr& ft = e.list[1];
-        const int fn = d_.findFunction(ft.list[0].atom);
+        const int fn = domain_.findFunction(ft.list[0].atom);
         if (fn < 0) fail(ft.list[0].loc, "undeclared function '" + ft.list[0].atom + "'");
-        const Function& f = d_.functions[fn];
-        if (ft.list.size() - 1 != f.params.size())
-          fail(ft.list[0].loc, "wrong number of arguments for '" + f.name + "': " + std::to_string(ft.list.size() - 1) +
-                                   " given, " + std::to_string(f.params.size()) + " expected");
+        const Function& f = domain_.functions[fn];
+        checkArgCount(ft.list[0], f.name, ft.list.size() - 1, f.params.size());
         FunctionValue v{fn, {}, 0};
         for (std::size_t k = 1; k < ft.list.size(); ++k) {
-          v.args.push_back(object(ft.list[k]));
+          v.args.push_back(constant(ft.list[k]));
           checkType(v.args.back(), f.params[k - 1].type, ft.list[k].loc, f.name, k);
         }
         char* end = nullptr;
         const std::string& num = e.list[2].atom;
         v.value = std::strtoll(num.c_str(), &end, 10);
         if (num.empty() || *end != '\0') fail(e.list[2].loc, "expected an integer, got '" + num + "'");
-        if (v.value < 0 && fn != d_.total_cost) fail(e.list[2].loc, "action costs must not be negative");
+        if (v.value < 0 && fn != domain_.total_cost) fail(e.list[2].loc, "action costs must not be negative");
         if (v.value > 1000000000LL) fail(e.list[2].loc, "the value '" + num + "' is too large (at most 10^9)");
         for (const FunctionValue& o : p_.init_functions)
           if (o.function == v.function && o.args == v.args) fail(e.loc, "the value of this function is given twice");
-        if (fn != d_.total_cost) p_.init_functions.push_back(std::move(v));
+        if (fn != domain_.total_cost) p_.init_functions.push_back(std::move(v));
         continue;
       }
       if (e.is_list && !e.list.empty() && isAtom(e.list[0], "not")) continue;  // closed world: nothing to do
@@ -789,81 +704,10 @@ class ProblemParser : public Parser {
     if (s.list.size() != 3 || !isAtom(s.list[1], "minimize") || !s.list[2].is_list || s.list[2].list.size() != 1 ||
         !isAtom(s.list[2].list[0], "total-cost"))
       fail(s.loc, "unsupported metric: only '(:metric minimize (total-cost))' is supported");
-    if (d_.total_cost < 0) fail(s.list[2].loc, "undeclared function 'total-cost'");
+    if (domain_.total_cost < 0) fail(s.list[2].loc, "undeclared function 'total-cost'");
     p_.minimize_total_cost = true;
   }
 
-  Term term(const SExpr& e, const std::vector<Param>& scope) const {
-    if (!e.is_list && !e.atom.empty() && e.atom[0] == '?') {
-      for (int i = static_cast<int>(scope.size()) - 1; i >= 0; --i)
-        if (scope[i].name == e.atom) return {true, i, e.loc};
-      fail(e.loc, "unbound variable '" + e.atom + "'");
-    }
-    return {false, object(e), e.loc};
-  }
-
-  // The goal: like a precondition, with the problem's objects as constants.
-  Formula formula(const SExpr& e, const std::vector<Param>& scope) const {
-    Formula f;
-    f.loc = e.loc;
-    if (!e.is_list) fail(e.loc, "expected a formula in parentheses, got '" + e.atom + "'");
-    if (e.list.empty()) return f;
-    const SExpr& head = e.list[0];
-    if (head.is_list) fail(head.loc, "expected a predicate or a connective, got a list");
-    const std::string& h = head.atom;
-    auto arity = [&](std::size_t n) {
-      if (e.list.size() != n + 1)
-        fail(head.loc, "'" + h + "' takes " + std::to_string(n) + " argument" + (n == 1 ? "" : "s") + ", got " +
-                           std::to_string(e.list.size() - 1));
-    };
-    if (h == "and" || h == "or") {
-      f.kind = h == "and" ? Formula::Kind::And : Formula::Kind::Or;
-      for (std::size_t i = 1; i < e.list.size(); ++i) f.children.push_back(formula(e.list[i], scope));
-    } else if (h == "not") {
-      arity(1);
-      f.kind = Formula::Kind::Not;
-      f.children.push_back(formula(e.list[1], scope));
-    } else if (h == "imply") {
-      arity(2);
-      f.kind = Formula::Kind::Imply;
-      f.children.push_back(formula(e.list[1], scope));
-      f.children.push_back(formula(e.list[2], scope));
-    } else if (h == "exists" || h == "forall") {
-      if (e.list.size() != 3) fail(e.loc, "expected '(" + h + " (?vars) body)'");
-      f.kind = h == "exists" ? Formula::Kind::Exists : Formula::Kind::Forall;
-      auto type_of = [&](const SExpr& t) {
-        const int i = d_.findType(t.atom);
-        if (i < 0) fail(t.loc, "undeclared type '" + t.atom + "'");
-        return i;
-      };
-      for (const TypedName& n : typedList(expectList(e.list[1], "the quantified variables"), 0, true, type_of))
-        f.vars.push_back({n.name, n.type, n.loc});
-      f.first_var = static_cast<int>(scope.size());
-      std::vector<Param> extended = scope;
-      extended.insert(extended.end(), f.vars.begin(), f.vars.end());
-      f.children.push_back(formula(e.list[2], extended));
-    } else if (h == "=") {
-      arity(2);
-      f.kind = Formula::Kind::Equal;
-      f.args = {term(e.list[1], scope), term(e.list[2], scope)};
-    } else {
-      const int p = d_.findPredicate(h);
-      if (p < 0) fail(head.loc, "undeclared predicate '" + h + "'");
-      const Predicate& pred = d_.predicates[p];
-      if (e.list.size() - 1 != pred.params.size())
-        fail(head.loc, "wrong number of arguments for '" + pred.name + "': " + std::to_string(e.list.size() - 1) +
-                           " given, " + std::to_string(pred.params.size()) + " expected");
-      f.kind = Formula::Kind::Atom;
-      f.predicate = p;
-      for (std::size_t i = 1; i < e.list.size(); ++i) {
-        f.args.push_back(term(e.list[i], scope));
-        if (!f.args.back().is_var) checkType(f.args.back().index, pred.params[i - 1].type, e.list[i].loc, pred.name, i);
-      }
-    }
-    return f;
-  }
-
-  const Domain& d_;
   Problem& p_;
 };
 
@@ -881,14 +725,14 @@ std::string readFile(const std::string& path) {
 
 Domain parseDomain(const std::string& text, const std::string& file) {
   Domain d;
-  const SExpr top = Reader(text, file).readTop();
+  const SExpr top = readTop(text, file);
   DomainParser(file, d).parse(top);
   return d;
 }
 
 Problem parseProblem(const std::string& text, const std::string& file, const Domain& domain) {
   Problem p;
-  const SExpr top = Reader(text, file).readTop();
+  const SExpr top = readTop(text, file);
   ProblemParser(file, domain, p).parse(top);
   return p;
 }
@@ -927,7 +771,7 @@ std::vector<PlanStep> parsePlan(const std::string& text, const std::string& file
     std::string w;
     while (words >> w) {
       if (w.find('(') != std::string::npos) throw PddlError(file, col(i), "nested parentheses in a plan step");
-      (s.action.empty() ? s.action : s.args.emplace_back()) = lower(w);
+      (s.action.empty() ? s.action : s.args.emplace_back()) = sexpr::foldCase(w);
     }
     if (s.action.empty()) throw PddlError(file, col(i), "empty plan step '()'");
     plan.push_back(std::move(s));

@@ -1,96 +1,43 @@
 #include "lagriffoul_pddl.h"
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "weave/problem/sexpr.h"
+
 namespace weave::lagriffoul {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct SExpr {
-  bool is_list = false;
-  std::string atom;  // lower case
-  std::vector<SExpr> list;
-  int line = 0, column = 0;
-};
+using sexpr::SExpr;
 
-class Parser {
- public:
-  Parser(std::string file, std::string text) : file_(std::move(file)), text_(std::move(text)) {}
-
-  SExpr parseFile() {
-    skip();
-    if (pos_ >= text_.size()) fail(line_, col_, "the file is empty");
-    SExpr e = parse();
-    skip();
-    if (pos_ < text_.size()) fail(line_, col_, "unexpected text after the closing parenthesis");
-    if (!e.is_list) fail(e.line, e.column, "expected '(define ...)'");
+// Exactly one top-level list, the reader's errors worded for the dialect.
+SExpr readTop(const std::string& text, const std::string& file) {
+  const auto error = [&](sexpr::Pos p, const std::string& message) {
+    return ProblemError({file, p.line, p.column}, message);
+  };
+  sexpr::Reader reader(text);
+  try {
+    if (reader.atEnd()) throw error(reader.pos(), "the file is empty");
+    SExpr e = reader.read();
+    if (!reader.atEnd()) throw error(reader.pos(), "unexpected text after the closing parenthesis");
+    if (!e.is_list) throw error(e.loc, "expected '(define ...)'");
     return e;
-  }
-
-  [[noreturn]] void fail(int line, int column, const std::string& message) const {
-    throw ProblemError({file_, line, column}, message);
-  }
-
- private:
-  void advance() {
-    if (text_[pos_] == '\n') {
-      ++line_;
-      col_ = 1;
-    } else {
-      ++col_;
+  } catch (const sexpr::SyntaxError& e) {
+    switch (e.kind()) {
+      case sexpr::SyntaxError::Kind::UnclosedList: throw error(e.pos(), "this '(' is never closed");
+      case sexpr::SyntaxError::Kind::UnmatchedClose: throw error(e.pos(), "unexpected ')'");
+      case sexpr::SyntaxError::Kind::TooDeep:
+        throw error(e.pos(), "parentheses nested deeper than " + std::to_string(sexpr::Reader::kMaxDepth));
     }
-    ++pos_;
+    throw;
   }
-  void skip() {
-    while (pos_ < text_.size()) {
-      if (std::isspace(static_cast<unsigned char>(text_[pos_]))) {
-        advance();
-      } else if (text_[pos_] == ';') {
-        while (pos_ < text_.size() && text_[pos_] != '\n') advance();
-      } else {
-        break;
-      }
-    }
-  }
-  SExpr parse() {
-    skip();
-    SExpr e;
-    e.line = line_;
-    e.column = col_;
-    if (pos_ >= text_.size()) fail(line_, col_, "unexpected end of file (a ')' is missing)");
-    if (text_[pos_] == ')') fail(line_, col_, "unexpected ')'");
-    if (text_[pos_] == '(') {
-      e.is_list = true;
-      advance();
-      for (;;) {
-        skip();
-        if (pos_ >= text_.size()) fail(e.line, e.column, "this '(' is never closed");
-        if (text_[pos_] == ')') {
-          advance();
-          return e;
-        }
-        e.list.push_back(parse());
-      }
-    }
-    while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_])) && text_[pos_] != '(' &&
-           text_[pos_] != ')' && text_[pos_] != ';') {
-      e.atom += static_cast<char>(std::tolower(static_cast<unsigned char>(text_[pos_])));
-      advance();
-    }
-    return e;
-  }
-
-  std::string file_, text_;
-  std::size_t pos_ = 0;
-  int line_ = 1, col_ = 1;
-};
+}
 
 class Reader {
  public:
@@ -103,9 +50,9 @@ class Reader {
     if (!in) throw ProblemError({file_, 0, 0}, "cannot open the PDDL file");
     std::stringstream ss;
     ss << in.rdbuf();
-    return Parser(file_, ss.str()).parseFile();
+    return readTop(ss.str(), file_);
   }
-  SourceLocation at(const SExpr& e) const { return {file_, e.line, e.column}; }
+  SourceLocation at(const SExpr& e) const { return {file_, e.loc.line, e.loc.column}; }
   [[noreturn]] void fail(const SExpr& e, const std::string& message) const { throw ProblemError(at(e), message); }
   const std::string& atom(const SExpr& e, const std::string& what) const {
     if (e.is_list || e.atom.empty()) fail(e, what + " must be a name");

@@ -1,8 +1,9 @@
 // The PDDL dialect of the benchmark scenes (docs/import.md): a domain whose predicates carry
 // `:discrete` / `:kinematic (...)` annotations and use types it never declares, and problems in
 // plain STRIPS. weave's PDDL parser (encoder/pddl.h) is strict PDDL and lives above this layer,
-// so the importer reads the dialect itself: s-expressions with locations, the problem's objects,
-// init and goal, and a check that the domain is the suite's pick/putdown domain.
+// so the importer reads the dialect itself: s-expressions with locations (with the reader that
+// weave's parser uses too, weave/problem/sexpr.h), the problem's objects, init and goal, and a
+// check that the domain is the suite's pick/putdown domain.
 #pragma once
 
 #include <string>

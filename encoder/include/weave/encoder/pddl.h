@@ -17,12 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "weave/problem/sexpr.h"
+
 namespace weave::encoder::pddl {
 
-struct Loc {
-  int line = 0;  // 1-based; 0 when the element has no place in a file
-  int column = 0;
-};
+using Loc = sexpr::Pos;  // line and column, 1-based; line 0 when the element has no place in a file
 
 // Bad input: what() is "file:line:column: message" (or "file: message" without a location).
 class PddlError : public std::runtime_error {
