@@ -5,7 +5,8 @@
 //   build/bench/multi_robot_bench [--seeds 5] [--time-limit 120] [--problems a.yaml,b.yaml]
 //
 // Prints one Markdown table row per problem. The schedule is recomputed once more on the solved
-// plan (the same, it is deterministic) to time the scheduler alone.
+// plan (the same, it is deterministic) to time the scheduler alone. Where the time goes (medians):
+// the placement graph, motion planning (its OMPL runs), candidates and learned constraints.
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
   }
 
   std::cout << "| problem | solved | total s | steps | actions | sequential s | makespan s | makespan / sequential | "
-               "schedule s (checks) |\n|---|---|---|---|---|---|---|---|---|\n";
+               "schedule s (checks) | graph s | motion s (runs) | candidates | learned |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& file : files) {
     weave::Problem problem;
     try {
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
       continue;
     }
     std::vector<double> total, steps, actions, sequential, makespan, ratio, schedule_s, checks;
+    std::vector<double> graph_s, motion_s, planner_runs, candidates, learned;
     int solved = 0;
     std::string failure;
     for (int seed = 1; seed <= seeds; ++seed) {
@@ -100,6 +103,11 @@ int main(int argc, char** argv) {
       }
       ++solved;
       total.push_back(r.plan.stats.total_time_s);
+      graph_s.push_back(r.plan.stats.graph_time_s);
+      motion_s.push_back(r.plan.stats.motion_time_s);
+      planner_runs.push_back(r.plan.stats.motion_planner_calls);
+      candidates.push_back(r.plan.stats.candidates);
+      learned.push_back(r.plan.stats.learned_constraints);
       steps.push_back(r.plan.stats.horizon);
       actions.push_back(static_cast<double>(r.plan.actions.size()));
       const weave::Schedule& s = r.plan.schedule;
@@ -121,7 +129,9 @@ int main(int argc, char** argv) {
     std::cout << "| " << name << " | " << solved << "/" << seeds << " | " << fixed(median(total), 2) << " | "
               << fixed(median(steps), 0) << " | " << fixed(median(actions), 0) << " | " << fixed(median(sequential), 1)
               << " | " << fixed(median(makespan), 1) << " | " << fixed(median(ratio), 2) << " | "
-              << fixed(median(schedule_s), 2) << " (" << fixed(median(checks), 0) << ") |\n";
+              << fixed(median(schedule_s), 2) << " (" << fixed(median(checks), 0) << ") | " << fixed(median(graph_s), 2)
+              << " | " << fixed(median(motion_s), 2) << " (" << fixed(median(planner_runs), 0) << ") | "
+              << fixed(median(candidates), 0) << " | " << fixed(median(learned), 0) << " |\n";
     if (solved < seeds) std::cout << "<!-- " << name << ": last failure: " << failure << " -->\n";
     std::cout.flush();
   }

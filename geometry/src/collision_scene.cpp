@@ -59,6 +59,7 @@
 #include <set>
 #include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 namespace weave::geometry {
@@ -542,6 +543,22 @@ struct CollisionScene::Impl {
   std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>> hull_cache;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
       std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  // Moved objects whose broad-phase leaves are refitted lazily, before the manager's next use
+  // (findCollisions, addBody): planners move a robot thousands of times between two such uses
+  // and ask pairwise distances, which do not need the tree; refitting and rebalancing it on every
+  // move was most of their time. In the order first moved (deterministic).
+  std::vector<Object*> stale;
+  std::unordered_set<const Object*> stale_set;
+  void markStale(const std::vector<Object*>& moved) {
+    for (Object* o : moved)
+      if (stale_set.insert(o).second) stale.push_back(o);
+  }
+  void refit() {
+    if (stale.empty()) return;
+    manager->update(stale);
+    stale.clear();
+    stale_set.clear();
+  }
 
   const Body& body(BodyId id) const {
     if (id < 0 || id >= static_cast<int>(bodies.size()))
@@ -644,6 +661,7 @@ struct CollisionScene::Impl {
   }
 
   BodyId addBody(Body b) {
+    refit();
     const BodyId id = static_cast<BodyId>(bodies.size());
     for (auto& o : b.objects) {
       o->setUserData(tagOf(id));
@@ -829,7 +847,7 @@ void CollisionScene::setBodyPose(BodyId body, const Isometry3d& X_WB) {
     b.X_LB = impl_->robots[b.holder_robot].X_WL[b.holder_link].inverse() * X_WB;
   std::vector<Object*> moved;
   impl_->place(b, X_WB, moved);
-  impl_->manager->update(moved);
+  impl_->markStale(moved);
 }
 
 void CollisionScene::setRobotConfiguration(RobotId robot, const Eigen::VectorXd& q) {
@@ -848,7 +866,7 @@ void CollisionScene::setRobotConfiguration(RobotId robot, const Eigen::VectorXd&
   }
   for (Body& body : impl_->bodies)
     if (body.holder_robot == robot) impl_->place(body, r.X_WL[body.holder_link] * body.X_LB, moved);
-  impl_->manager->update(moved);
+  impl_->markStale(moved);
 }
 
 const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
@@ -900,6 +918,7 @@ bool CollisionScene::isCollisionAllowed(BodyId a, BodyId b) const {
 std::vector<CollisionPair> CollisionScene::findCollisions(size_t max_pairs) const {
   if (max_pairs == 0) return {};
   Impl::CollideData data{impl_.get(), max_pairs, {}};
+  impl_->refit();
   impl_->manager->collide(&data, &Impl::collideCallback);
   return Impl::toPairs(data.found);
 }
@@ -910,6 +929,7 @@ std::vector<CollisionPair> CollisionScene::findCollisions(BodyId body) const {
   const Body& b = impl_->body(body);
   if (!b.enabled) return {};
   Impl::CollideData data{impl_.get(), std::numeric_limits<size_t>::max(), {}};
+  impl_->refit();
   for (const auto& o : b.objects) impl_->manager->collide(o.get(), &data, &Impl::collideCallback);
   return Impl::toPairs(data.found);
 }

@@ -310,8 +310,15 @@ class Engine {
     return s;
   }
 
-  // Makes `s` the setup that checks (and OMPL's callbacks) run against.
+  // Makes `s` the setup that checks (and OMPL's callbacks) run against. Nothing to do when it is
+  // the active one already (runs of validity checks with one setup, e.g. the handover grid).
   void use(const Setup& s) {
+    if (has_active_ && s.pieces == active_.pieces && s.carried == active_.carried && s.floor == active_.floor &&
+        (s.carried < 0 || s.X_BO.matrix() == active_.X_BO.matrix())) {
+      active_ = s;
+      return;
+    }
+    has_active_ = true;
     for (const auto& mine : placements_)
       for (int p : mine) scene_.setEnabled(pieces_[p].body, false);
     for (int p : s.pieces) scene_.setEnabled(pieces_[p].body, true);
@@ -636,6 +643,7 @@ class Engine {
   std::vector<std::vector<int>> placements_;  // pieces of each placement body
   std::vector<CarriedInfo> carried_;
   Setup active_;
+  bool has_active_ = false;  // active_ is what the scene has enabled and attached
 
   ob::StateSpacePtr space_;
   ob::SpaceInformationPtr si_;

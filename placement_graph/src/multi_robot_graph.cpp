@@ -332,80 +332,107 @@ class MultiBuilder {
     const Object& obj = p_.objects[ob];
     const ObjectGraph& og = g.objects[ob];
     const int R = static_cast<int>(g.robots.size());
+    const double step = m_.handover_grid_m;
+    const int nx = static_cast<int>(std::floor((p_.floor_max_m.x() - p_.floor_min_m.x()) / step));
+    const int ny = static_cast<int>(std::floor((p_.floor_max_m.y() - p_.floor_min_m.y()) / step));
+    const int yaws = og.symmetric ? 1 : 2;
+    // Robot r's base holding the object at grid cell (i, j) with yaw index yi from side k.
+    auto baseAt = [&](int r, int i, int j, int yi, int k) {
+      const Isometry3d& X_BO = g.robots[r].grasps[ob][og.symmetric ? 0 : k].X_BO_carry;
+      const double theta = yi * M_PI / 2 + k * M_PI / 2;
+      const Vector2d c(p_.floor_min_m.x() + i * step, p_.floor_min_m.y() + j * step);
+      const Vector2d b = c - X_BO.translation().x() * Vector2d(std::cos(theta), std::sin(theta));
+      return PlanarConfig(b.x(), b.y(), geometry::wrapAngle(theta));
+    };
+    // Whether robot r stands free holding the object there, for every cell, yaw and side: one
+    // check per robot (not per pair and role), side by side so that the carried body stays.
+    std::vector<std::vector<char>> free(R);
+    auto index = [&](int i, int j, int yi, int k) { return ((k * yaws + yi) * nx + i) * ny + j; };
+    for (int r = 0; r < R; ++r) {
+      if (static_cast<int>(obj.hands) > p_.robots[r].hands) continue;
+      free[r].assign(static_cast<std::size_t>(4 * yaws * nx * ny), 0);
+      for (int k = 0; k < 4; ++k) {
+        const geometry::CarriedBody carried = g.carried(r, ob, og.symmetric ? 0 : k);
+        for (int yi = 0; yi < yaws; ++yi)
+          for (int i = 1; i < nx; ++i) {
+            if (geometry::Clock::now() >= deadline_) {
+              g.timed_out = true;
+              return;
+            }
+            for (int j = 1; j < ny; ++j)
+              free[r][index(i, j, yi, k)] = g.robots[r].planner->isValid(baseAt(r, i, j, yi, k), {}, carried);
+          }
+      }
+    }
     for (int giver = 0; giver < R; ++giver)
       for (int taker = 0; taker < R; ++taker) {
         if (giver == taker) continue;
         if (static_cast<int>(obj.hands) > p_.robots[giver].hands || static_cast<int>(obj.hands) > p_.robots[taker].hands) continue;
         if (std::abs(p_.robots[giver].carry_height_m - p_.robots[taker].carry_height_m) > 1e-9) continue;
         RobotGraph& rg = g.robots[giver];
-        RobotGraph& rt = g.robots[taker];
         struct Candidate {
-          bool separated;
-          int order;
           Isometry3d X_WO;
           PlanarConfig qg, qt;
           int kg, kt;
         };
         std::vector<Candidate> candidates;
-        const double step = m_.handover_grid_m;
-        const int nx = static_cast<int>(std::floor((p_.floor_max_m.x() - p_.floor_min_m.x()) / step));
-        const int ny = static_cast<int>(std::floor((p_.floor_max_m.y() - p_.floor_min_m.y()) / step));
         for (int i = 1; i < nx; ++i)
           for (int j = 1; j < ny; ++j)
-            for (int yi = 0; yi < (og.symmetric ? 1 : 2); ++yi) {
-              const double yaw = yi * M_PI / 2;
+            for (int yi = 0; yi < yaws; ++yi)
               for (int kg = 0; kg < 4; ++kg) {
-                const int gg = og.symmetric ? 0 : kg;
-                const Isometry3d X_BO_g = rg.grasps[ob][gg].X_BO_carry;
+                if (!free[giver][index(i, j, yi, kg)]) continue;
                 // The object where the giver's grasp kg holds it with the given yaw.
-                const double theta_g = yaw + kg * M_PI / 2;
-                const Vector2d c(p_.floor_min_m.x() + i * step, p_.floor_min_m.y() + j * step);
-                const Vector2d bg = c - X_BO_g.translation().x() * Vector2d(std::cos(theta_g), std::sin(theta_g));
-                const PlanarConfig qg(bg.x(), bg.y(), geometry::wrapAngle(theta_g));
-                const geometry::CarriedBody cg{rg.carried_body[ob], X_BO_g};
-                if (!rg.planner->isValid(qg, {}, cg)) continue;
-                const Isometry3d X_WO = geometry::poseFromPlanar(qg.x(), qg.y(), qg.z()) * X_BO_g;
+                const PlanarConfig qg = baseAt(giver, i, j, yi, kg);
+                const Isometry3d X_WO =
+                    geometry::poseFromPlanar(qg.x(), qg.y(), qg.z()) * rg.grasps[ob][og.symmetric ? 0 : kg].X_BO_carry;
                 for (int kt = 0; kt < 4; ++kt) {
-                  if (kt == kg) continue;
-                  const int gt = og.symmetric ? 0 : kt;
-                  const Isometry3d X_BO_t = rt.grasps[ob][gt].X_BO_carry;
-                  const double theta_t = yaw + kt * M_PI / 2;
-                  const Vector2d bt = c - X_BO_t.translation().x() * Vector2d(std::cos(theta_t), std::sin(theta_t));
-                  const PlanarConfig qt(bt.x(), bt.y(), geometry::wrapAngle(theta_t));
-                  const geometry::CarriedBody ct{rt.carried_body[ob], X_BO_t};
-                  if (!rt.planner->isValid(qt, {}, ct)) continue;
-                  candidates.push_back({false, static_cast<int>(candidates.size()), X_WO, qg, qt, kg, kt});
+                  if (kt == kg || !free[taker][index(i, j, yi, kt)]) continue;
+                  candidates.push_back({X_WO, qg, baseAt(taker, i, j, yi, kt), kg, kt});
                 }
               }
-            }
-        // Robot against robot needs configuration bodies; only for candidates kept so far.
-        std::vector<Candidate> ok;
-        for (Candidate& cand : candidates) {
-          if (geometry::Clock::now() >= deadline_) {
-            g.timed_out = true;
-            return;
-          }
-          if (robotsTouch(giver, cand.qg, taker, cand.qt)) continue;
-          // Separated (a ranking only): the giver's footprint collides with the static world
-          // somewhere on the way from its base to the taker's.
-          for (int k = 1; k <= 5 && !cand.separated; ++k) {
-            const Vector2d p = cand.qg.head<2>() + (k / 6.0) * (cand.qt.head<2>() - cand.qg.head<2>());
-            cand.separated = !rg.planner->isValid(PlanarConfig(p.x(), p.y(), cand.qg.z()), {}, std::nullopt);
-          }
-          ok.push_back(cand);
-        }
-        std::stable_sort(ok.begin(), ok.end(), [](const Candidate& a, const Candidate& b) {
-          return std::tie(b.separated, a.order) < std::tie(a.separated, b.order);
-        });
+        // Kept: the candidates where the robots do not touch, those whose two bases are separated
+        // by the static world first (the giver's footprint collides with it somewhere on the way
+        // from its base to the taker's), each in grid order, spaced apart. Both checks are made
+        // only for a candidate far enough from those kept so far: the separated ones in a first
+        // pass, the others in a second (a candidate too close in the first pass is too close in
+        // the second, as kept ones only add up).
+        enum class Rank : char { Unknown, Touch, Separated, Joined };
+        std::vector<Rank> rank(candidates.size(), Rank::Unknown);
         std::vector<Vector2d> kept;
-        for (const Candidate& cand : ok) {
-          if (static_cast<int>(kept.size()) >= m_.max_handovers_per_pair) break;
-          const Vector2d c = cand.X_WO.translation().head<2>();
-          bool far = true;
-          for (const Vector2d& k : kept) far = far && (k - c).norm() >= m_.handover_spacing_m;
-          if (!far) continue;
-          kept.push_back(c);
-          const std::string at = obj.name + " " + p_.robots[giver].name + "->" + p_.robots[taker].name + " #" + std::to_string(kept.size());
+        std::vector<const Candidate*> chosen;
+        auto far = [&](const Candidate& cand) {
+          for (const Vector2d& k : kept)
+            if ((k - cand.X_WO.translation().head<2>()).norm() < m_.handover_spacing_m) return false;
+          return true;
+        };
+        for (int pass = 0; pass < 2; ++pass)
+          for (std::size_t n = 0; n < candidates.size(); ++n) {
+            if (static_cast<int>(kept.size()) >= m_.max_handovers_per_pair) break;
+            const Candidate& cand = candidates[n];
+            if (rank[n] == Rank::Touch || (pass == 0) != (rank[n] != Rank::Joined) || !far(cand)) continue;
+            if (rank[n] == Rank::Unknown) {
+              if (geometry::Clock::now() >= deadline_) {
+                g.timed_out = true;
+                return;
+              }
+              if (robotsTouch(giver, cand.qg, taker, cand.qt)) {
+                rank[n] = Rank::Touch;
+                continue;
+              }
+              bool separated = false;
+              for (int k = 1; k <= 5 && !separated; ++k) {
+                const Vector2d p = cand.qg.head<2>() + (k / 6.0) * (cand.qt.head<2>() - cand.qg.head<2>());
+                separated = !rg.planner->isValid(PlanarConfig(p.x(), p.y(), cand.qg.z()), {}, std::nullopt);
+              }
+              rank[n] = separated ? Rank::Separated : Rank::Joined;
+              if (!separated) continue;  // for the second pass
+            }
+            kept.push_back(cand.X_WO.translation().head<2>());
+            chosen.push_back(&cand);
+          }
+        for (std::size_t n = 0; n < chosen.size(); ++n) {
+          const Candidate& cand = *chosen[n];
+          const std::string at = obj.name + " " + p_.robots[giver].name + "->" + p_.robots[taker].name + " #" + std::to_string(n + 1);
           Handover h;
           h.object = ob;
           h.giver_grasp = og.symmetric ? 0 : cand.kg;
@@ -608,8 +635,9 @@ int MultiRobotGraph::configBody(int r, int config) {
   const int of = robotOf(config);
   const geometry::Footprint& f = *problem->robots[of].model->footprint();
   const geometry::PlanarConfig& q = configs[config].q;
-  const int body = rg.planner->addPlacementBody(problem->robots[of].name + "@c" + std::to_string(config),
-                                                {robotPrism(f, robots[of].height_m)}, geometry::poseFromPlanar(q.x(), q.y(), q.z()));
+  std::vector<geometry::Geometry> prism(1, robotPrism(f, robots[of].height_m));
+  const int body = rg.planner->addPlacementBody(problem->robots[of].name + "@c" + std::to_string(config), std::move(prism),
+                                                geometry::poseFromPlanar(q.x(), q.y(), q.z()));
   rg.config_body[config] = body;
   return body;
 }

@@ -2,6 +2,7 @@
 
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -54,7 +55,7 @@ struct Answer {
 // has them and the other robots' bodies at their configurations.
 class MultiOracle {
  public:
-  explicit MultiOracle(MultiRobotGraph& g) : g_(g) {}
+  MultiOracle(MultiRobotGraph& g, std::function<void(const std::string&)> log) : g_(g), log_(std::move(log)) {}
 
   Answer motion(const Query& q, Clock::time_point deadline, PlanStatistics& stats) {
     const int r = g_.robotOf(q.from);
@@ -90,6 +91,19 @@ class MultiOracle {
     ++stats.motion_calls;
     stats.motion_planner_calls += res.planner_calls;
     stats.motion_time_s += res.planning_time_s;
+    if (log_) {
+      // Each query, for profiling: a blocked one usually runs every planner attempt to its budget.
+      const char* status = res.status == PlanarStatus::Found          ? "found"
+                           : res.status == PlanarStatus::Blocked      ? "blocked"
+                           : res.status == PlanarStatus::InvalidStart ? "invalid start"
+                           : res.status == PlanarStatus::InvalidGoal  ? "invalid goal"
+                                                                      : "timeout";
+      std::ostringstream s;
+      s << "  motion " << q.from << " -> " << q.to << " of " << g_.problem->robots[r].name;
+      if (q.carried >= 0) s << " carrying " << g_.task.objects[q.carried].name;
+      s << ": " << status << ", " << res.planner_calls << " planner runs, " << res.planning_time_s << " s";
+      log_(s.str());
+    }
     Answer a;
     if (res.status == PlanarStatus::Timeout) {
       a.timed_out = true;
@@ -182,6 +196,7 @@ class MultiOracle {
   }
 
   MultiRobotGraph& g_;
+  std::function<void(const std::string&)> log_;
   std::map<std::pair<int, int>, int> held_;
 };
 
@@ -533,7 +548,7 @@ SolveResult solveMultiRobot(const Problem& problem, const SolverOptions& options
 
   std::unique_ptr<encoder::SmtBackend> backend = encoder::makeZ3Backend();
   encoder::Encoder enc(graph.task, *backend, options.encoder);
-  MultiOracle oracle(graph);
+  MultiOracle oracle(graph, options.log);
   MultiRefiner refiner(graph, oracle, stats);
   auto sync = [&] {
     stats.smt_calls = enc.stats().solver_calls;
