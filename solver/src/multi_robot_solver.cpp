@@ -283,10 +283,7 @@ class MultiRefiner {
   }
 
  private:
-  void applyEffects(const encoder::SymbolicAction& sa) {
-    for (int f : sa.del) fluents_[f] = false;
-    for (int f : sa.add) fluents_[f] = true;
-  }
+  void applyEffects(const encoder::SymbolicAction& sa) { sa.applyTo(fluents_); }
 
   // The robots and object of another act of the same parallel step, before and after it.
   void addBothStates(const DiscreteStep& other) {
@@ -396,6 +393,14 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
   std::size_t path = 0;
   int step_no = 0;
   auto name = [&](int config) -> const std::string& { return p.robots[g.robotOf(config)].name; };
+  auto symbolic = [&](const DiscreteStep& step) {
+    PlanAction s;
+    s.type = ActionType::Symbolic;
+    s.step = step_no;
+    s.symbolic = t.symbolic_actions[step.symbolic].name;
+    s.cost = t.symbolic_actions[step.symbolic].cost;
+    return s;
+  };
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const DiscreteStep& step = plan.steps[i];
     step_no = step_of[i];
@@ -406,11 +411,7 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
       continue;
     }
     if (step.kind == DiscreteStep::Kind::Symbolic) {
-      PlanAction s;
-      s.type = ActionType::Symbolic;
-      s.step = step_no;
-      s.symbolic = t.symbolic_actions[step.symbolic].name;
-      s.cost = t.symbolic_actions[step.symbolic].cost;
+      PlanAction s = symbolic(step);
       if (step.config >= 0) {
         const int r = g.robotOf(step.config);
         actions.push_back(motionAction(ActionType::Transit, step_no, name(step.config), paths[path++], g.configs[conf[r]].q));
@@ -439,11 +440,7 @@ std::vector<PlanAction> actionsOf(const MultiRobotGraph& g, const encoder::Discr
       if (step.config >= 0)
         actions.push_back(
             carrying(motionAction(ActionType::Transfer, step_no, pick.robot, paths[path++], g.configs[a.config].q), pick));
-      PlanAction s;
-      s.type = ActionType::Symbolic;
-      s.step = step_no;
-      s.symbolic = t.symbolic_actions[step.symbolic].name;
-      s.cost = t.symbolic_actions[step.symbolic].cost;
+      PlanAction s = symbolic(step);
       s.robot = pick.robot;
       s.base = g.configs[via].q;
       s.object = pick.object;  // plan.json "holding"

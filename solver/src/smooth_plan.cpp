@@ -154,8 +154,7 @@ struct Replay {
     const int o = a.object.empty() ? -1 : indexOf(p.objects, a.object);
     if (a.type == ActionType::Symbolic) {  // deletes, then adds, as the validator replays it
       if (const placement_graph::BoundSymbolicAction* b = binding.findAction(a.symbolic)) {
-        for (int f : b->action.del) fluents[f] = false;
-        for (int f : b->action.add) fluents[f] = true;
+        b->action.applyTo(fluents);
       }
       return;
     }

@@ -176,8 +176,7 @@ class Validator {
         return Violation{"precondition " + std::string(v.value ? "" : "(not ") + binding_.layer.fluents[v.fluent].name +
                          (v.value ? "" : ")") + " does not hold"};
     std::vector<bool> before = fluents_;
-    for (int f : b->action.del) fluents_[f] = false;
-    for (int f : b->action.add) fluents_[f] = true;
+    b->action.applyTo(fluents_);
     updateConditionalObstacles();
     for (const auto& c : binding_.layer.obstacles)
       if (c.presentIn(fluents_) && !c.presentIn(before))

@@ -257,8 +257,7 @@ class ScheduleReplay {
   void applySymbolic(const PlanAction& a) {
     const placement_graph::BoundSymbolicAction* b = binding_.findAction(a.symbolic);
     if (!b) return;
-    for (int f : b->action.del) fluents_[f] = false;
-    for (int f : b->action.add) fluents_[f] = true;
+    b->action.applyTo(fluents_);
     updateObstacles();
   }
   void updateObstacles() {

@@ -197,7 +197,9 @@ TEST(HeldActions, NoOtherRobotActsInAParallelStepWithAHeldAction) {
     if (out.plan.steps[i].symbolic != 0) continue;
     ++vias;
     for (std::size_t j = 0; j < out.plan.steps.size(); ++j)
-      if (j != i) EXPECT_NE(out.step_of[j], out.step_of[i]) << "another act shares the via's step";
+      if (j != i) {
+        EXPECT_NE(out.step_of[j], out.step_of[i]) << "another act shares the via's step";
+      }
   }
   EXPECT_EQ(vias, 1);
   // Without the scan goal both act in one step.

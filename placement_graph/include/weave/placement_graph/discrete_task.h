@@ -135,6 +135,12 @@ struct SymbolicAction {
   // before the step, effects after it), and the robot transfers the object on to its place.
   int held_object = -1;
   int held_robot = -1;  // index into robots (0 with the single-robot shorthand)
+
+  // Its effects on fluent values (indexed like DiscreteTask::fluents): deletes, then adds.
+  void applyTo(std::vector<bool>& fluents) const {
+    for (int f : del) fluents[f] = false;
+    for (int f : add) fluents[f] = true;
+  }
 };
 
 struct DiscreteTask {
