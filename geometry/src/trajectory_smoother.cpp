@@ -982,6 +982,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   // The planner's path shortcut first (every new segment certified at the margin): fewer corners
   // for Ipopt to undo, and when the straight line itself is certified, nothing left to optimize.
   Path shortcut;  // the shortcut path, when computed: the fallback too
+  // shortcutPath certifies every segment it makes; a path of two waypoints it leaves as it is.
+  const bool was_straight = warm.size() <= 2;
   if (o.shortcut_first) shortcut = warm = shortcutPath(model, warm, o.margin_m, deadline);
   // Closed form: the straight segment between the ends, certified at the margin, is the exact
   // optimum of the objective as used (trajectory.h), for any densification N and any weights:
@@ -993,7 +995,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   // true problem is inactive. (The NLP's rows use the per-dof sum, a stricter bound than the
   // certificate's, so they might even exclude this point.) It is returned as it is: two
   // waypoints, the same polyline as the evenly spaced points.
-  if (o.shortcut_first && warm.size() == 2 && replayPath(model, warm, replay_step) < 0) {
+  if (o.shortcut_first && warm.size() == 2 && (!was_straight || certifiedClearance(model, warm) >= o.margin_m) &&
+      replayPath(model, warm, replay_step) < 0) {
     r.converged = true;
     r.closed_form = true;
     return finish(SmoothingStatus::Smoothed, warm, "");
@@ -1015,6 +1018,20 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       for (std::size_t row = 0; row < cert.size(); ++row)
         active.push_back(!(cert[row] >= row_margin[row] + o.active_band_m));
     }
+    // The warm start keeps the margin (half an end's clearance where that end is closer, as the
+    // rows ask), sampled every 5 mm of body motion: only then is a longer result worse than it (a
+    // choice between two paths that are both replayed; no certificate is claimed by it).
+    auto warmKeepsMargin = [&] {
+      const double need_m = std::min({o.margin_m, 0.5 * minOf(cappedDistances(model, warm.front(), nullptr)),
+                                      0.5 * minOf(cappedDistances(model, warm.back(), nullptr))});
+      for (std::size_t i = 0; i + 1 < warm.size(); ++i) {
+        const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(model, warm[i], warm[i + 1]) / 0.005)));
+        for (int k = 1; k <= pieces; ++k)
+          if (minOf(cappedDistances(model, warm[i] + (warm[i + 1] - warm[i]) * (double(k) / pieces), nullptr)) < need_m)
+            return false;
+      }
+      return true;
+    };
     Path candidate_path;
     std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
@@ -1068,11 +1085,13 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     }
     if (!candidate_path.empty()) {
       const Path& s = candidate_path;
-      // Never longer than the warm start: a smoother path that is longer (Ipopt trades length for
-      // less acceleration, e.g. swinging wide around a corner the warm start hugs) is not used;
-      // the shortcut path follows (the warm start itself when it was shortcut first).
+      // Never longer than a warm start that keeps the margin: a smoother path that is longer
+      // (Ipopt trades length for less acceleration, e.g. swinging wide around a corner the warm
+      // start hugs) is not used; the shortcut path follows (the warm start itself when it was
+      // shortcut first). A warm start closer than the margin is no solution: moving away from
+      // the obstacle may take a longer path.
       const double length = pathLength(s, W);
-      if (length > warm_length * (1 + 1e-9)) {
+      if (length > warm_length * (1 + 1e-9) && warmKeepsMargin()) {
         r.ipopt_longer = true;
         std::ostringstream m;
         m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << "); not used";

@@ -160,6 +160,7 @@ TEST(Smoothing, CertifiedStraightLineNeedsNoIpopt) {
   const SmoothingResult r = smoothPath(clearance, path, o);
   ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
   EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(r.closed_form);
   EXPECT_EQ(r.ipopt_iterations, 0);
   EXPECT_EQ(r.ipopt_solves, 0);
   ASSERT_EQ(r.path.size(), 2u);
@@ -168,6 +169,26 @@ TEST(Smoothing, CertifiedStraightLineNeedsNoIpopt) {
   EXPECT_NEAR(r.length_after, 2.0, 1e-12);
   EXPECT_GE(r.min_clearance_m, o.margin_m);
   EXPECT_LE(r.min_clearance_m, sampledClearance(scene, robot, scene.robotBodies(robot), r.path) + 1e-9);
+}
+
+// A planner path that is already one straight segment, 5 mm from a box at its middle, is no closed
+// form under a 1 cm margin (found in review: it was returned as "certified" without a check):
+// Ipopt moves it to the margin.
+TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
+  CollisionScene scene;
+  addBox(scene, "near_block", 0.8, 1.2, 0.205, 1.0);
+  const RobotModel model = diskRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.01;
+  const Path path = {xyt(0, 0, 0), xyt(2.0, 0, 0)};
+  ASSERT_LT(sampledClearance(scene, robot, scene.robotBodies(robot), path), o.margin_m);
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_FALSE(r.closed_form) << r.message;
+  ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_GT(r.ipopt_iterations, 0);
+  EXPECT_GE(sampledClearance(scene, robot, scene.robotBodies(robot), r.path), o.margin_m - 1e-6);
 }
 
 // The start is 2 mm from a wall, closer than the 3 mm margin: no row at it could keep the margin
