@@ -417,6 +417,37 @@ TEST(CollisionFind, BroadphaseMatchesBruteForce) {
   }
 }
 
+// The broad phase is refitted lazily, just before a collision query (collision_scene.cpp): many
+// moves between two queries, a body added while moves are pending, and a body carried by a robot
+// must all be seen where they are at the query.
+TEST(CollisionFind, BroadphaseFollowsManyMovesBetweenQueries) {
+  CollisionScene s;
+  const BodyId wall = s.addBody("wall", BodyKind::Static, one(Box{{0.2, 2.0, 1.0}}), at(3, 0, 0.5));
+  const BodyId ball = s.addBody("ball", BodyKind::Movable, one(Sphere{0.1}), at(0, 0, 0.5));
+  EXPECT_TRUE(s.findCollisions().empty());
+  // Far away, back, and finally inside the wall: one query sees the last pose only.
+  for (double x : {10.0, -5.0, 1.0, 2.0, 3.05}) s.setBodyPose(ball, at(x, 0, 0.5));
+  EXPECT_TRUE(contains(s.findCollisions(), wall, ball));
+  EXPECT_EQ(s.findCollisions(ball).size(), 1u);
+  // Out again, then a new body added while that move is pending, where the ball was.
+  s.setBodyPose(ball, at(0, 0, 0.5));
+  const BodyId crate = s.addBody("crate", BodyKind::Movable, one(cube(0.2)), at(3.05, 0.5, 0.5));
+  std::set<std::pair<BodyId, BodyId>> expected{{std::min(wall, crate), std::max(wall, crate)}};
+  EXPECT_EQ(asSet(s.findCollisions()), expected);
+  EXPECT_TRUE(s.findCollisions(ball).empty());
+  // A disk robot carrying the ball drives it into the crate: the carried body moves with it.
+  const RobotModel model = RobotModel::planarFootprint("bot", Footprint{0.3, {}}, 1.0);
+  const RobotId r = s.addRobot(model);
+  s.setRobotConfiguration(r, Eigen::Vector3d(-0.45, 0, 0));
+  s.attach(ball, r, 0);
+  EXPECT_TRUE(s.findCollisions(ball).empty());
+  for (double x : {0.5, 1.0, 1.5, 2.0, 2.5}) s.setRobotConfiguration(r, Eigen::Vector3d(x, 0.5, 0));
+  // The ball (0.45 ahead of the robot) is now at (2.95, 0.5), inside the crate and the wall.
+  const std::vector<CollisionPair> hits = s.findCollisions(ball);
+  EXPECT_TRUE(contains(hits, ball, crate));
+  EXPECT_TRUE(contains(s.findCollisions(), wall, ball));
+}
+
 // --- prisms ---------------------------------------------------------------------------------
 
 // L shape: [0,2] x [0,2] without the notch [1,2] x [1,2]; height 1 (z in +-0.5).
