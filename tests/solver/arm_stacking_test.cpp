@@ -281,21 +281,24 @@ TEST(ArmStackingTest, SolvesTheTowerOfThreeHeights) {
 
 class ArmStackingFileTest : public testing::TempDirTest {};
 
+// The world (everything before objects:) and the robot (robots: up to goals:) of the mixed-height
+// Sussman example, for problems written with other objects; the URDF path made absolute.
+std::pair<std::string, std::string> sussmanWorldAndRobot() {
+  std::ifstream in(kSussman);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::string robot = text.substr(text.find("robots:"));
+  robot = robot.substr(0, robot.find("goals:"));
+  robot.replace(robot.find("urdf: ../robots"), std::string("urdf: ../robots").size(), "urdf: " WEAVE_SOURCE_DIR "/examples/robots");
+  return {text.substr(0, text.find("objects:")), robot};
+}
+
 // Five boxes of five heights (2 to 6 cm) spread on the table, the goal one tower of all five:
 // 16 stack sums per object, capped at max_stack_heights (8) heights per spot, the goal heights
 // among them, and each goal placement above the table supported by its goal support there.
 TEST_F(ArmStackingFileTest, ManyHeightsAreCappedAndTheTowerSolved) {
-  std::string text;
-  {
-    std::ifstream in(kSussman);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const std::string head = text.substr(0, text.find("objects:"));
-  std::string robot = text.substr(text.find("robots:"));
-  robot = robot.substr(0, robot.find("goals:"));
-  robot.replace(robot.find("urdf: ../robots"), std::string("urdf: ../robots").size(), "urdf: " WEAVE_SOURCE_DIR "/examples/robots");
+  const auto [head, robot] = sussmanWorldAndRobot();
   const std::vector<std::string> names = {"b2", "b3", "b4", "b5", "b6"};  // bottom first in the goal
   const double xy[5][2] = {{0.4, -0.2}, {0.6, -0.2}, {0.4, 0.2}, {0.6, 0.2}, {0.5, 0.0}};
   std::string objects = "objects:\n", goals = "goals:\n";
@@ -346,17 +349,7 @@ TEST_F(ArmStackingFileTest, ManyHeightsAreCappedAndTheTowerSolved) {
 // mm below r's initial height (on s, 7.38 cm). Snapped to those, x's goal would float 1.8 mm over
 // y's top and have no support; goal and initial heights are therefore never snapped.
 TEST_F(ArmStackingFileTest, NearlyEqualHeightsKeepTheGoalTowerSupported) {
-  std::string text;
-  {
-    std::ifstream in(kSussman);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const std::string head = text.substr(0, text.find("objects:"));
-  std::string robot = text.substr(text.find("robots:"));
-  robot = robot.substr(0, robot.find("goals:"));
-  robot.replace(robot.find("urdf: ../robots"), std::string("urdf: ../robots").size(), "urdf: " WEAVE_SOURCE_DIR "/examples/robots");
+  const auto [head, robot] = sussmanWorldAndRobot();
   struct Box {
     const char* name;
     double x, y, h;
