@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "support/plan_test_util.h"
 #include "support/temp_dir_test.h"
 #include "weave/placement_graph/arm_graph.h"
 #include "weave/solver/plan.h"
@@ -18,17 +19,14 @@
 namespace weave {
 namespace {
 
+using testing::objectIndex;
+using testing::finalPoses;
+
 using placement_graph::ArmGraph;
 using placement_graph::ArmGraphOptions;
 using placement_graph::buildArmGraph;
 
 const std::string kDir = WEAVE_SOURCE_DIR "/examples/panda_table/";
-
-int objectIndex(const Problem& p, const std::string& name) {
-  for (std::size_t i = 0; i < p.objects.size(); ++i)
-    if (p.objects[i].name == name) return static_cast<int>(i);
-  return -1;
-}
 
 SolverOptions options(int max_horizon) {
   SolverOptions o;
@@ -74,14 +72,6 @@ void expectStackingRuleKept(const Problem& p, const Plan& plan) {
           EXPECT_TRUE(mayStandOn(p.objects[t], p.objects[b])) << "action " << i << ": " << p.objects[t].name << " on " << p.objects[b].name;
         }
   }
-}
-
-std::vector<Isometry3d> finalPoses(const Problem& p, const Plan& plan) {
-  std::vector<Isometry3d> X;
-  for (const Object& o : p.objects) X.push_back(o.X_WO_initial);
-  for (const PlanAction& a : plan.actions)
-    if (a.type == ActionType::Place) X[objectIndex(p, a.object)] = a.X_WO;
-  return X;
 }
 
 int places(const Plan& plan) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "../../solver/src/arm_oracle.h"
+#include "support/plan_test_util.h"
 #include "weave/geometry/inverse_kinematics.h"
 #include "weave/geometry/joint_motion.h"
 #include "weave/placement_graph/arm_graph.h"
@@ -21,6 +22,8 @@
 namespace weave {
 namespace {
 
+using testing::objectIndex;
+
 using placement_graph::ArmGraph;
 using placement_graph::ArmGraphOptions;
 using placement_graph::buildArmGraph;
@@ -31,12 +34,6 @@ const std::string kClutterPb1 = WEAVE_SOURCE_DIR "/examples/lagriffoul/clutter_p
 const std::string kDetour = WEAVE_SOURCE_DIR "/examples/panda_mobile/detour.yaml";
 // detour.yaml's wall: x in [-0.05, 0.05], y in [-2, 2]; the floor's edges at y = +-3.
 constexpr double kWallHalfLength_m = 2.0;
-
-int objectIndex(const Problem& p, const std::string& name) {
-  for (std::size_t i = 0; i < p.objects.size(); ++i)
-    if (p.objects[i].name == name) return static_cast<int>(i);
-  return -1;
-}
 
 Problem clutterProblem() {
   LagriffoulImportOptions o;

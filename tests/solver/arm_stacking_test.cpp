@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/plan_test_util.h"
 #include "support/temp_dir_test.h"
 #include "weave/placement_graph/arm_graph.h"
 #include "weave/solver/plan.h"
@@ -21,6 +22,10 @@
 
 namespace weave {
 namespace {
+
+using testing::objectIndex;
+using testing::finalPoses;
+using testing::movedObjects;
 
 using placement_graph::ArmGraph;
 using placement_graph::ArmGraphOptions;
@@ -31,13 +36,6 @@ const std::string kSussman = WEAVE_SOURCE_DIR "/examples/panda_table/mixed_heigh
 const std::string kTower = WEAVE_SOURCE_DIR "/examples/panda_table/mixed_heights_tower.yaml";
 constexpr double kTableTop_m = 0.7;
 constexpr double kGap_m = 0.002;  // ArmGraphOptions::rest_gap_m
-
-int objectIndex(const Problem& p, const std::string& name) {
-  for (std::size_t i = 0; i < p.objects.size(); ++i)
-    if (p.objects[i].name == name) return static_cast<int>(i);
-  ADD_FAILURE() << "no object " << name;
-  return -1;
-}
 
 double heightOf(const Object& o) {
   const geometry::Aabb b = geometry::boundsOf(o.shape, Isometry3d::Identity());
@@ -96,21 +94,6 @@ SolverOptions fastOptions() {
   o.time_limit_s = 120;
   o.max_horizon = 6;
   return o;
-}
-
-std::vector<Isometry3d> finalPoses(const Problem& p, const Plan& plan) {
-  std::vector<Isometry3d> X;
-  for (const Object& o : p.objects) X.push_back(o.X_WO_initial);
-  for (const PlanAction& a : plan.actions)
-    if (a.type == ActionType::Place) X[objectIndex(p, a.object)] = a.X_WO;
-  return X;
-}
-
-std::vector<std::string> movedObjects(const Plan& plan) {
-  std::vector<std::string> moved;
-  for (const PlanAction& a : plan.actions)
-    if (a.type == ActionType::Place) moved.push_back(a.object);
-  return moved;
 }
 
 // Sussman with blocks of 4 (A), 6 (B) and 3 cm (C): stacks of up to three, so each block's

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "support/plan_test_util.h"
 #include "support/temp_dir_test.h"
 #include "weave/placement_graph/arm_graph.h"
 #include "weave/solver/plan.h"
@@ -16,6 +17,9 @@
 namespace weave {
 namespace {
 
+using testing::objectIndex;
+using testing::finalPoses;
+
 using placement_graph::ArmGraph;
 using placement_graph::ArmGraphOptions;
 using placement_graph::buildArmGraph;
@@ -23,27 +27,12 @@ using placement_graph::buildArmGraph;
 const std::string kSussman = WEAVE_SOURCE_DIR "/examples/panda_table/sussman.yaml";
 const std::string kThreeBlocks = WEAVE_SOURCE_DIR "/examples/panda_table/three_blocks.yaml";
 
-int objectIndex(const Problem& p, const std::string& name) {
-  for (std::size_t i = 0; i < p.objects.size(); ++i)
-    if (p.objects[i].name == name) return static_cast<int>(i);
-  return -1;
-}
-
 SolverOptions fastOptions() {
   SolverOptions o;
   o.seed = 1;
   o.time_limit_s = 60;
   o.max_horizon = 6;
   return o;
-}
-
-// The object poses after the plan's places (initial poses otherwise).
-std::vector<Isometry3d> finalPoses(const Problem& p, const Plan& plan) {
-  std::vector<Isometry3d> X;
-  for (const Object& o : p.objects) X.push_back(o.X_WO_initial);
-  for (const PlanAction& a : plan.actions)
-    if (a.type == ActionType::Place) X[objectIndex(p, a.object)] = a.X_WO;
-  return X;
 }
 
 class ArmTest : public testing::TempDirTest {};

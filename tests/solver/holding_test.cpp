@@ -14,12 +14,15 @@
 #include <functional>
 #include <sstream>
 
+#include "support/plan_test_util.h"
 #include "support/temp_dir_test.h"
 #include "weave/solver/solver.h"
 #include "weave/solver/symbolic_binding.h"
 
 namespace weave {
 namespace {
+
+using testing::objectIndex;
 
 namespace fs = std::filesystem;
 using placement_graph::MultiRobotGraph;
@@ -32,12 +35,6 @@ SolverOptions options(std::uint32_t seed = 1) {
   o.time_limit_s = 150;
   o.max_horizon = 6;
   return o;
-}
-
-int objectIndex(const Problem& p, const std::string& name) {
-  for (std::size_t i = 0; i < p.objects.size(); ++i)
-    if (p.objects[i].name == name) return static_cast<int>(i);
-  return -1;
 }
 
 int find(const Plan& plan, const std::function<bool(const PlanAction&)>& f, int from = 0) {
