@@ -47,12 +47,6 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-int indexOf(const std::vector<Object>& objects, const std::string& name) {
-  for (std::size_t i = 0; i < objects.size(); ++i)
-    if (objects[i].name == name) return static_cast<int>(i);
-  return -1;
-}
-
 // For each transit and transfer of the plan (in order): is the straight motion between its ends
 // collision-free with the objects where the plan has them (and the carried one attached)?
 std::vector<bool> straightFree(const Problem& problem, const Plan& plan) {
@@ -64,7 +58,7 @@ std::vector<bool> straightFree(const Problem& problem, const Plan& plan) {
   for (const Object& o : problem.objects) X_WO.push_back(o.X_WO_initial);
   std::vector<bool> out;
   for (const PlanAction& a : plan.actions) {
-    const int o = a.type == ActionType::Transit ? -1 : indexOf(problem.objects, a.object);
+    const int o = a.type == ActionType::Transit ? -1 : problem.objectIndex(a.object);
     if (a.type == ActionType::Place) X_WO[o] = a.X_WO;
     if (a.type == ActionType::Push) X_WO[o] = a.X_WO_to;
     if (a.type != ActionType::Transit && a.type != ActionType::Transfer) continue;

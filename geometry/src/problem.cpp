@@ -80,6 +80,14 @@ const T* findByName(const std::vector<T>& items, const std::string& name) {
 }  // namespace
 
 const Object* Problem::findObject(const std::string& n) const { return findByName(objects, n); }
+int Problem::objectIndex(const std::string& n) const {
+  const Object* o = findObject(n);
+  return o ? static_cast<int>(o - objects.data()) : -1;
+}
+int Problem::robotIndex(const std::string& n) const {
+  const Robot* r = findRobot(n);
+  return r ? static_cast<int>(r - robots.data()) : -1;
+}
 Eigen::VectorXd Robot::velocityLimits() const {
   if (max_velocity.size() > 0) return max_velocity;
   Eigen::VectorXd v = model->velocityLimits();

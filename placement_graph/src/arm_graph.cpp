@@ -265,11 +265,7 @@ class ArmBuilder {
     return z;
   }
 
-  int objectIndex(const std::string& name) const {
-    for (std::size_t i = 0; i < p_.objects.size(); ++i)
-      if (p_.objects[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
+  int objectIndex(const std::string& name) const { return p_.objectIndex(name); }
 
   bool overlapsSpot(const Vector2d& xy) const {
     const double min_d = 2 * half_.head<2>().norm() + options_.spot_gap_m / 2;

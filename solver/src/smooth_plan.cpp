@@ -53,16 +53,6 @@ std::vector<Eigen::Vector3d> fromPath(const geometry::Path& path) {
   return out;
 }
 
-int indexOf(const std::vector<Robot>& robots, const std::string& name) {
-  for (std::size_t i = 0; i < robots.size(); ++i)
-    if (robots[i].name == name) return static_cast<int>(i);
-  return -1;
-}
-int indexOf(const std::vector<Object>& objects, const std::string& name) {
-  for (std::size_t i = 0; i < objects.size(); ++i)
-    if (objects[i].name == name) return static_cast<int>(i);
-  return -1;
-}
 
 // A URDF robot (fixed or on a planar base): its motions are joint paths over the full q.
 bool isArm(const Robot& robot) { return !robot.model->footprint().has_value(); }
@@ -150,8 +140,8 @@ struct Replay {
 
   // The effect of action a (its motion ends where its path does).
   void apply(const Problem& p, const PlanAction& a) {
-    const int r = indexOf(p.robots, a.robot);
-    const int o = a.object.empty() ? -1 : indexOf(p.objects, a.object);
+    const int r = p.robotIndex(a.robot);
+    const int o = a.object.empty() ? -1 : p.objectIndex(a.object);
     if (a.type == ActionType::Symbolic) {  // deletes, then adds, as the validator replays it
       if (const placement_graph::BoundSymbolicAction* b = binding.findAction(a.symbolic)) {
         b->action.applyTo(fluents);
@@ -381,7 +371,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   Replay replay(problem);
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     PlanAction& a = plan.actions[i];
-    const int r = indexOf(problem.robots, a.robot);
+    const int r = problem.robotIndex(a.robot);
     const bool motion = a.type == ActionType::Transit || a.type == ActionType::Transfer;
     if (!motion || r < 0) {
       replay.apply(problem, a);
@@ -390,7 +380,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     const Robot& robot = problem.robots[r];
     const bool arm = isArm(robot);
     if (arm ? a.joint_path.empty() : a.path.empty()) continue;  // the validator names it
-    const int o = a.type == ActionType::Transit ? -1 : indexOf(problem.objects, a.object);
+    const int o = a.type == ActionType::Transit ? -1 : problem.objectIndex(a.object);
     MotionSmoothing m;
     m.action = static_cast<int>(i);
     m.length_before_m = motionLength(robot, a);
@@ -438,7 +428,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   };
   while (!v.ok && v.action >= 0 && changed(v.action)) {
     PlanAction& a = plan.actions[v.action];
-    const Robot& robot = problem.robots[indexOf(problem.robots, a.robot)];
+    const Robot& robot = problem.robots[problem.robotIndex(a.robot)];
     for (MotionSmoothing& m : stats.motions)
       if (m.action == v.action) {
         m.message = "smoothed path rejected by the validator (" + v.message + "); the planner's path is kept";

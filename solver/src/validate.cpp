@@ -190,16 +190,8 @@ class Validator {
     return s + "): ";
   }
 
-  int robotIndex(const std::string& name) const {
-    for (std::size_t i = 0; i < p_.robots.size(); ++i)
-      if (p_.robots[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
-  int objectIndex(const std::string& name) const {
-    for (std::size_t i = 0; i < p_.objects.size(); ++i)
-      if (p_.objects[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
+  int robotIndex(const std::string& name) const { return p_.robotIndex(name); }
+  int objectIndex(const std::string& name) const { return p_.objectIndex(name); }
   int holderOf(int object) const {
     for (std::size_t r = 0; r < robots_.size(); ++r)
       if (robots_[r].held == object) return static_cast<int>(r);

@@ -80,16 +80,8 @@ class ScheduleReplay {
   }
   double end(std::size_t i) const { return s_.start_s[i] + s_.duration_s[i]; }
 
-  int robotIndex(const std::string& name) const {
-    for (std::size_t i = 0; i < p_.robots.size(); ++i)
-      if (p_.robots[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
-  int objectIndex(const std::string& name) const {
-    for (std::size_t i = 0; i < p_.objects.size(); ++i)
-      if (p_.objects[i].name == name) return static_cast<int>(i);
-    return -1;
-  }
+  int robotIndex(const std::string& name) const { return p_.robotIndex(name); }
+  int objectIndex(const std::string& name) const { return p_.objectIndex(name); }
 
   std::optional<ValidationResult> checkShape() {
     const std::size_t n = plan_.actions.size();

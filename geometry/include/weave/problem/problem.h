@@ -184,6 +184,9 @@ struct Problem {
 
   const Object* findObject(const std::string& name) const;
   const Robot* findRobot(const std::string& name) const;
+  // Indices into objects and robots; -1 when no object (robot) has that name.
+  int objectIndex(const std::string& name) const;
+  int robotIndex(const std::string& name) const;
   const Region* findRegion(const std::string& name) const;
   const Container* findContainer(const std::string& name) const;
   const Obstacle* findObstacle(const std::string& name) const;
