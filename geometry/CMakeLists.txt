@@ -12,6 +12,7 @@ weave_add_library(weave_geometry
     src/grasps.cpp
     src/joint_motion.cpp
     src/trajectory_smoother.cpp
+    src/scene_clearance.cpp
     src/time_parameterization.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS fcl urdfdom::urdfdom_model assimp::assimp weave::ompl NLopt::nlopt_cxx PkgConfig::IPOPT)
