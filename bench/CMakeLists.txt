@@ -5,7 +5,7 @@ target_link_libraries(tidyup_bench PRIVATE weave_solver)
 add_executable(free_space_bench free_space_bench.cpp)
 target_link_libraries(free_space_bench PRIVATE weave_placement_graph weave_problem)
 # Smoothing (Ipopt) and timing of plan motions.
-add_executable(smoothing_bench smoothing_bench.cpp)
+add_executable(smoothing_bench smoothing_bench.cpp smoothing_panda.cpp)
 target_link_libraries(smoothing_bench PRIVATE weave_solver)
 target_compile_definitions(smoothing_bench PRIVATE WEAVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The Panda table-top benchmark: Sussman, blocks 4-8, Hanoi 3-5, problem 2 (issue 6).

@@ -11,6 +11,10 @@
 // --motions FILE: one CSV line per motion (status, Ipopt iterations and time, straight-free, lengths).
 // --band M, --progress K, --progress-tol F: SmoothingOptions::active_band_m, progress_iterations
 // (0: off) and progress_tolerance, for A/B runs in the same binary.
+// --panda-examples LIST: after the tables above, the end-to-end Panda rows (smoothing_panda.h):
+// each problem of LIST (names in examples/panda_table or paths, comma-separated; "default":
+// sussman, three_blocks, blocks4, hanoi4, mixed_heights_tower) solved for seeds 1..--seeds, every
+// plan validated again (failed runs listed; exit code 1 if any).
 // --why 1: every motion that was not smoothed, with its time and the smoother's message, on stderr.
 // "Outside the motions": smoothing_time_s of a run less the time of its motions (smoothing and
 // timing each): building the scene for smoothing and the rest of that stage.
@@ -35,6 +39,7 @@
 #include "weave/geometry/trajectory.h"
 #include "weave/problem/problem_scene.h"
 #include "weave/solver/solver.h"
+#include "smoothing_panda.h"
 
 namespace {
 
@@ -142,6 +147,7 @@ int main(int argc, char** argv) {
   int panda = 10;
   bool all_rows = false, why = false;
   std::string motions_file;
+  std::string panda_examples;  // --panda-examples
   double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
   int progress = -1;  // --progress: SmoothingOptions::progress_iterations (0: off)
   double progress_tol = -1;  // --progress-tol: SmoothingOptions::progress_tolerance
@@ -154,6 +160,7 @@ int main(int argc, char** argv) {
     else if (a == "--all-rows") all_rows = std::atoi(argv[i + 1]) != 0;
     else if (a == "--why") why = std::atoi(argv[i + 1]) != 0;
     else if (a == "--motions") motions_file = argv[i + 1];
+    else if (a == "--panda-examples") panda_examples = argv[i + 1];
     else if (a == "--band") band = std::atof(argv[i + 1]);
     else if (a == "--progress") progress = std::atoi(argv[i + 1]);
     else if (a == "--progress-tol") progress_tol = std::atof(argv[i + 1]);
@@ -255,6 +262,16 @@ int main(int argc, char** argv) {
     std::printf("\n| robot | paths | smoothed / shortcut / kept | median length reduction | median smoothing ms per path | | | straight-free paths | median / max length ratio to the straight line |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     pandaRows(panda, 1);
+  }
+  if (!panda_examples.empty()) {
+    std::vector<std::string> names;
+    if (panda_examples == "default") {
+      names = weave::bench::defaultPandaExamples();
+    } else {
+      std::stringstream s(panda_examples);
+      for (std::string n; std::getline(s, n, ',');) names.push_back(n);
+    }
+    if (weave::bench::pandaExampleRows(names, seeds, time_limit) > 0) return 1;
   }
   return 0;
 }
