@@ -17,7 +17,8 @@ weave_add_test(geometry_tests
     geometry/shape_test.cpp
     geometry/robot_model_test.cpp
     geometry/collision_scene_test.cpp
-  DEPS weave_geometry)
+    geometry/upright_prism_test.cpp
+  DEPS weave_geometry fcl)
 
 weave_add_test(problem_tests
   SOURCES

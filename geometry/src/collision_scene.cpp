@@ -37,8 +37,22 @@
 //     FCL 0.7 also reports sphere-mesh witnesses in local frames and does not swap its answer
 //     for (shape, mesh) argument order: both are corrected here.
 // Rule of thumb for callers: the sign is reliable everywhere; negative magnitudes are exact for
-// sphere/box pairs, close for other primitives, and only indicative when a mesh is involved.
+// sphere/box pairs and upright prisms, close for other primitives, and only indicative when a
+// mesh is involved.
+//
+// Upright prisms: a cylinder whose axis is world z, a box with one of its axes along world z, a
+// convex part of a Prism (an extrusion, recorded when it is made) whose extrusion axis is world
+// z, each within kUprightTolerance. In the planar scenes every body is one. Two of them get the
+// exact closed forms of upright_prism.h instead of FCL, for distances and collision tests alike
+// (libccd GJK was the top of the smoothing profile). Their prism is computed from the object's
+// transform when first needed after a move. Everything else (spheres, meshes, robot link hulls,
+// tilted shapes) keeps the FCL path above. Exactly touching follows FCL: its
+// box-box test (a closed form) calls touching boxes colliding, its GJK/MPR tests (every other
+// pair) do not. As contactPenetration does, a collision reports at least kMinDepth, so for two
+// upright prisms colliding is exactly a negative distance.
 #include "weave/geometry/collision_scene.h"
+
+#include "upright_prism.h"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -73,6 +87,8 @@ constexpr double kTouch = 1e-9;         // unsigned distances below this get a c
 constexpr double kMinDepth = 1e-9;      // depth reported for a collision without a depth
 constexpr double kGjkTolerance = 1e-9;  // GJK termination (FCL's default 1e-6 is coarse)
 constexpr int kMaxContacts = 256;       // contacts gathered to estimate a mesh penetration depth
+// A cylinder's axis (an extrusion's, one of a box's) this close to world z makes an upright prism.
+constexpr double kUprightTolerance = 1e-9;
 
 template <class... Ts>
 struct Overloaded : Ts... {
@@ -81,10 +97,26 @@ struct Overloaded : Ts... {
 template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
-void* tagOf(BodyId id) { return reinterpret_cast<void*>(static_cast<std::intptr_t>(id)); }
-BodyId bodyOf(const Object* o) {
-  return static_cast<BodyId>(reinterpret_cast<std::intptr_t>(o->getUserData()));
-}
+// A convex polygon extruded along its local z over +-half_height_m (extrudedConvex), recorded
+// when it is made: an fcl::Convexd does not say that it is one.
+struct Extrusion {
+  std::vector<Vector2d> polygon;  // counter-clockwise, no collinear vertices, object frame
+  double half_height_m = 0.0;
+};
+
+// What each FCL object's user data points to: its body, and its upright prism (cached for the
+// object's current transform, dropped by every move) when its shape can be one.
+struct ObjectInfo {
+  BodyId body = -1;
+  enum class Source { None, Box, Cylinder, Extrusion } source = Source::None;
+  std::shared_ptr<const Extrusion> extrusion;
+  bool cached = false;
+  bool upright = false;
+  UprightPrism prism;
+};
+
+ObjectInfo* infoOf(const Object* o) { return static_cast<ObjectInfo*>(o->getUserData()); }
+BodyId bodyOf(const Object* o) { return infoOf(o)->body; }
 
 std::pair<BodyId, BodyId> ordered(BodyId a, BodyId b) { return {std::min(a, b), std::max(a, b)}; }
 
@@ -219,7 +251,107 @@ PairDistance meshDistance(const Object* mesh, const Object* other) {
   return out;
 }
 
+// The column of R within kUprightTolerance of +-world z, or -1.
+int verticalAxis(const Eigen::Matrix3d& R) {
+  for (int k = 0; k < 3; ++k)
+    if (std::hypot(R(0, k), R(1, k)) <= kUprightTolerance) return k;
+  return -1;
+}
+
+// The object as an upright prism at its current transform; false when its shape is not one
+// (spheres, meshes, robot link hulls) or its transform tilts it.
+bool computeUprightPrism(const Object* o, const ObjectInfo& info, UprightPrism* prism) {
+  const Eigen::Matrix3d& R = o->getRotation();
+  const Vector3d& t = o->getTranslation();
+  switch (info.source) {
+    case ObjectInfo::Source::None:
+      return false;
+    case ObjectInfo::Source::Cylinder: {
+      if (verticalAxis(R) != 2) return false;
+      const auto& c = static_cast<const fcl::Cylinderd&>(*o->collisionGeometry());
+      prism->setDisk(t.head<2>(), c.radius, t.z() - 0.5 * c.lz, t.z() + 0.5 * c.lz);
+      return true;
+    }
+    case ObjectInfo::Source::Box: {
+      const int k = verticalAxis(R);
+      if (k < 0) return false;
+      const Vector3d half = 0.5 * static_cast<const fcl::Boxd&>(*o->collisionGeometry()).side;
+      int i = (k + 1) % 3, j = (k + 2) % 3;
+      if (R(0, i) * R(1, j) - R(1, i) * R(0, j) < 0) std::swap(i, j);  // u_i, u_j counter-clockwise
+      const Vector2d c = t.head<2>();
+      const Vector2d ui = half[i] * R.col(i).head<2>(), uj = half[j] * R.col(j).head<2>();
+      std::vector<Vector2d> v = std::move(prism->vertices_W);  // reuses its storage
+      v.assign({c - ui - uj, c + ui - uj, c + ui + uj, c - ui + uj});
+      prism->setPolygon(std::move(v), t.z() - half[k], t.z() + half[k]);
+      return true;
+    }
+    case ObjectInfo::Source::Extrusion: {
+      if (verticalAxis(R) != 2) return false;
+      const Eigen::Matrix2d R_xy = R.topLeftCorner<2, 2>();
+      std::vector<Vector2d> v = std::move(prism->vertices_W);
+      v.clear();
+      for (const Vector2d& p : info.extrusion->polygon) v.push_back(R_xy * p + t.head<2>());
+      if (R(2, 2) < 0) std::reverse(v.begin(), v.end());  // upside down: mirrored in xy
+      const double h = info.extrusion->half_height_m;
+      prism->setPolygon(std::move(v), t.z() - h, t.z() + h);
+      return true;
+    }
+  }
+  return false;
+}
+
+const UprightPrism* uprightPrism(const Object* o) {
+  ObjectInfo& info = *infoOf(o);
+  if (info.source == ObjectInfo::Source::None) return nullptr;
+  if (!info.cached) {
+    try {
+      info.upright = computeUprightPrism(o, info, &info.prism);
+    } catch (const GeometryError&) {
+      info.upright = false;  // degenerate after all: FCL decides
+    }
+    info.cached = true;
+  }
+  return info.upright ? &info.prism : nullptr;
+}
+
+// Both objects as upright prisms, or false.
+bool uprightPair(const Object* o1, const Object* o2, const UprightPrism** a, const UprightPrism** b) {
+  *a = uprightPrism(o1);
+  *b = *a ? uprightPrism(o2) : nullptr;
+  return *b != nullptr;
+}
+
+// FCL's box-box test (a closed form) counts exactly touching boxes as colliding; its GJK/MPR
+// tests (every other pair) do not. The closed forms follow FCL pair by pair.
+bool touchingCollides(const Object* o1, const Object* o2) {
+  return infoOf(o1)->source == ObjectInfo::Source::Box && infoOf(o2)->source == ObjectInfo::Source::Box;
+}
+
+// The closed form of two upright prisms, with the scene's convention that a collision has a
+// negative distance (at least kMinDepth deep, as contactPenetration reports).
+PairDistance prismDistance(const Object* o1, const Object* o2, const UprightPrism& a, const UprightPrism& b) {
+  const PrismDistance r = distance(a, b);
+  const bool hit = touchingCollides(o1, o2) ? !r.separated : r.distance_m < 0.0;
+  PairDistance out;
+  out.d = hit ? std::min(r.distance_m, -kMinDepth) : std::max(r.distance_m, 0.0);
+  out.p1 = r.p_W_a;
+  out.p2 = r.p_W_b;
+  return out;
+}
+
+// The narrow phase of a collision query: the closed form for two upright prisms, FCL otherwise.
+bool narrowCollide(const Object* o1, const Object* o2) {
+  const UprightPrism *a, *b;
+  if (uprightPair(o1, o2, &a, &b)) return intersects(*a, *b, touchingCollides(o1, o2));
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(o1, o2, request, result);
+  return result.isCollision();
+}
+
 PairDistance pairDistance(const Object* o1, const Object* o2) {
+  if (const UprightPrism *a, *b; uprightPair(o1, o2, &a, &b)) return prismDistance(o1, o2, *a, *b);
   if (isBvh(o1)) return meshDistance(o1, o2);
   if (isBvh(o2)) {  // FCL does not swap its answer back for (shape, mesh): keep the mesh first
     PairDistance r = meshDistance(o2, o1);
@@ -241,11 +373,7 @@ PairDistance pairDistance(const Object* o1, const Object* o2) {
 
 bool collides(const Object* o1, const Object* o2) {
   if (!o1->getAABB().overlap(o2->getAABB())) return false;
-  fcl::CollisionRequestd request;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  fcl::CollisionResultd result;
-  fcl::collide(o1, o2, request, result);
-  return result.isCollision();
+  return narrowCollide(o1, o2);
 }
 
 double cross2(const Vector2d& a, const Vector2d& b, const Vector2d& c) {
@@ -307,9 +435,9 @@ std::vector<std::vector<int>> convexParts(const std::vector<Vector2d>& polygon) 
   return parts;
 }
 
-// A convex polygon (counter-clockwise) extruded over z in +-h/2.
-GeometryPtr extrudedConvex(const std::vector<Vector2d>& polygon, std::vector<int> part,
-                           double height) {
+// A convex polygon (counter-clockwise) extruded over z in +-h/2, and what it is made of.
+std::pair<GeometryPtr, std::shared_ptr<const Extrusion>> extrudedConvex(const std::vector<Vector2d>& polygon,
+                                                                        std::vector<int> part, double height) {
   // Drop repeated and collinear vertices: they would make degenerate side faces.
   double extent = 0.0;
   for (int i : part) extent = std::max(extent, (polygon[i] - polygon[part[0]]).norm());
@@ -322,6 +450,9 @@ GeometryPtr extrudedConvex(const std::vector<Vector2d>& polygon, std::vector<int
       ++k;
   }
   const int m = static_cast<int>(part.size());
+  auto extrusion = std::make_shared<Extrusion>();
+  for (int i : part) extrusion->polygon.push_back(polygon[i]);
+  extrusion->half_height_m = 0.5 * height;
   auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
   for (int i : part) {
     vertices->emplace_back(polygon[i].x(), polygon[i].y(), -0.5 * height);  // 2k: bottom
@@ -336,7 +467,7 @@ GeometryPtr extrudedConvex(const std::vector<Vector2d>& polygon, std::vector<int
     const int k1 = (k + 1) % m;
     faces->insert(faces->end(), {4, 2 * k, 2 * k1, 2 * k1 + 1, 2 * k + 1});
   }
-  return std::make_shared<fcl::Convexd>(vertices, m + 2, faces);
+  return {std::make_shared<fcl::Convexd>(vertices, m + 2, faces), std::move(extrusion)};
 }
 
 // The mesh's vertices with duplicates (within `tolerance`) merged, and its triangles over them.
@@ -484,6 +615,7 @@ struct Body {
   int holder_link = -1;
   Isometry3d X_LB = Isometry3d::Identity();
   std::vector<std::unique_ptr<Object>> objects;
+  std::vector<std::unique_ptr<ObjectInfo>> infos;  // each object's user data (stable addresses)
   std::vector<Isometry3d> X_BO;  // pose of each object in the body frame
 };
 
@@ -582,22 +714,30 @@ struct CollisionScene::Impl {
     };
     auto positive = [&](double v) { return std::isfinite(v) && v > 0.0; };
     std::vector<GeometryPtr> pieces;
+    std::vector<ObjectInfo> infos;  // one per piece
+    auto add = [&](GeometryPtr piece, ObjectInfo::Source source = ObjectInfo::Source::None,
+                   std::shared_ptr<const Extrusion> extrusion = nullptr) {
+      pieces.push_back(std::move(piece));
+      infos.emplace_back();
+      infos.back().source = source;
+      infos.back().extrusion = std::move(extrusion);
+    };
     std::visit(
         Overloaded{
             [&](const Box& s) {
               if (!positive(s.size_m.x()) || !positive(s.size_m.y()) || !positive(s.size_m.z()))
                 fail("sizes must be positive");
-              pieces.push_back(
-                  std::make_shared<fcl::Boxd>(s.size_m.x(), s.size_m.y(), s.size_m.z()));
+              add(std::make_shared<fcl::Boxd>(s.size_m.x(), s.size_m.y(), s.size_m.z()),
+                  ObjectInfo::Source::Box);
             },
             [&](const Cylinder& s) {
               if (!positive(s.radius_m) || !positive(s.length_m))
                 fail("radius and length must be positive");
-              pieces.push_back(std::make_shared<fcl::Cylinderd>(s.radius_m, s.length_m));
+              add(std::make_shared<fcl::Cylinderd>(s.radius_m, s.length_m), ObjectInfo::Source::Cylinder);
             },
             [&](const Sphere& s) {
               if (!positive(s.radius_m)) fail("radius must be positive");
-              pieces.push_back(std::make_shared<fcl::Sphered>(s.radius_m));
+              add(std::make_shared<fcl::Sphered>(s.radius_m));
             },
             [&](const Mesh& s) {
               if (!s.mesh || s.mesh->triangles.empty()) fail("empty mesh");
@@ -622,25 +762,29 @@ struct CollisionScene::Impl {
                   }
                 }
                 if (hull.second) {
-                  pieces.push_back(hull.second);
+                  add(hull.second);
                   return;
                 }
               }
-              pieces.push_back(slot.second);
+              add(slot.second);
             },
             [&](const Prism& s) {
               if (!positive(s.height_m)) fail("height must be positive");
               try {
-                for (const auto& part : convexParts(s.polygon_m))
-                  pieces.push_back(extrudedConvex(s.polygon_m, part, s.height_m));
+                for (const auto& part : convexParts(s.polygon_m)) {
+                  auto [piece, extrusion] = extrudedConvex(s.polygon_m, part, s.height_m);
+                  add(std::move(piece), ObjectInfo::Source::Extrusion, std::move(extrusion));
+                }
               } catch (const GeometryError& e) {
                 fail(e.what());
               }
             },
         },
         g.shape);
-    for (GeometryPtr& p : pieces) {
-      auto object = std::make_unique<Object>(p, b.X_WB * g.X_BG);
+    for (size_t i = 0; i < pieces.size(); ++i) {
+      auto object = std::make_unique<Object>(pieces[i], b.X_WB * g.X_BG);
+      b.infos.push_back(std::make_unique<ObjectInfo>(std::move(infos[i])));
+      object->setUserData(b.infos.back().get());
       b.objects.push_back(std::move(object));
       b.X_BO.push_back(g.X_BG);
     }
@@ -663,10 +807,8 @@ struct CollisionScene::Impl {
   BodyId addBody(Body b) {
     refit();
     const BodyId id = static_cast<BodyId>(bodies.size());
-    for (auto& o : b.objects) {
-      o->setUserData(tagOf(id));
-      manager->registerObject(o.get());
-    }
+    for (auto& info : b.infos) info->body = id;
+    for (auto& o : b.objects) manager->registerObject(o.get());
     manager->setup();
     by_name[b.name] = id;
     bodies.push_back(std::move(b));
@@ -678,6 +820,7 @@ struct CollisionScene::Impl {
     for (size_t i = 0; i < b.objects.size(); ++i) {
       b.objects[i]->setTransform(X_WB * b.X_BO[i]);
       b.objects[i]->computeAABB();
+      b.infos[i]->cached = false;
       moved.push_back(b.objects[i].get());
     }
   }
@@ -714,11 +857,7 @@ struct CollisionScene::Impl {
     if (d->found.count(key)) return false;
     if (!d->impl->bodies[a].enabled || !d->impl->bodies[b].enabled) return false;
     if (d->impl->isAllowed(a, b)) return false;
-    fcl::CollisionRequestd request;
-    request.gjk_solver_type = fcl::GST_LIBCCD;
-    fcl::CollisionResultd result;
-    fcl::collide(o1, o2, request, result);
-    if (result.isCollision()) d->found.insert(key);
+    if (narrowCollide(o1, o2)) d->found.insert(key);
     return d->found.size() >= d->max_pairs;
   }
 
