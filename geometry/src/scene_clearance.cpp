@@ -3,16 +3,75 @@
 // smoother's clearance certificate uses.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include "weave/geometry/trajectory.h"
 
 namespace weave::geometry {
 namespace {
 
+// Largest distance of a point of the box from the origin of frame X_WL (planar: from its z axis).
+double radiusAbout(const Aabb& box_W, const Isometry3d& X_WL, bool planar) {
+  double r = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const Vector3d c((i & 1) ? box_W.max_m.x() : box_W.min_m.x(), (i & 2) ? box_W.max_m.y() : box_W.min_m.y(),
+                     (i & 4) ? box_W.max_m.z() : box_W.min_m.z());
+    const Vector3d p_L = X_WL.inverse() * c;
+    r = std::max(r, planar ? p_L.head<2>().norm() : p_L.norm());
+  }
+  return r;
+}
+
+// Points whose convex hull holds every geometry (in the frame the geometries are posed in):
+// vertices of meshes, boxes and prisms, corners of the bounds of cylinders and spheres.
+std::vector<Vector3d> hullPoints(const std::vector<Geometry>& geometries) {
+  std::vector<Vector3d> out;
+  auto corners = [&](const Aabb& b) {
+    for (int i = 0; i < 8; ++i)
+      out.emplace_back((i & 1) ? b.max_m.x() : b.min_m.x(), (i & 2) ? b.max_m.y() : b.min_m.y(),
+                       (i & 4) ? b.max_m.z() : b.min_m.z());
+  };
+  for (const Geometry& g : geometries) {
+    if (const auto* mesh = std::get_if<Mesh>(&g.shape)) {
+      if (mesh->mesh)
+        for (const Vector3d& v : mesh->mesh->vertices_m) out.push_back(g.X_BG * v);
+    } else if (const auto* box = std::get_if<Box>(&g.shape)) {
+      for (int i = 0; i < 8; ++i)
+        out.push_back(g.X_BG * Vector3d(((i & 1) ? 0.5 : -0.5) * box->size_m.x(), ((i & 2) ? 0.5 : -0.5) * box->size_m.y(),
+                                        ((i & 4) ? 0.5 : -0.5) * box->size_m.z()));
+    } else if (const auto* prism = std::get_if<Prism>(&g.shape)) {
+      for (const Vector2d& v : prism->polygon_m)
+        for (double z : {-0.5 * prism->height_m, 0.5 * prism->height_m}) out.push_back(g.X_BG * Vector3d(v.x(), v.y(), z));
+    } else {
+      corners(boundsOf(g.shape, g.X_BG));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd ClearanceModel::pointSpeedBoundIn(int body, const Eigen::VectorXd&, const Eigen::VectorXd&) const {
+  return pointSpeedBound(body);
+}
+
+double ClearanceModel::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  const Eigen::VectorXd L = pointSpeedBoundIn(body, a.cwiseMin(b), a.cwiseMax(b));
+  return (L.array() * (b - a).array().abs()).sum();
+}
+
+// ---- SceneClearance ----
+
 // How far any point of a body on `link` (within radius_m of the link frame's origin, and within
 // planar_radius_m of a planar base's z axis) moves per unit of each dof, as a sum over the joints
-// between the link and the root (see trajectory.h).
-Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m) {
+// between the link and the root (see trajectory.h). `chain` gets the moving joints, link first,
+// each with its term of the sum.
+Eigen::VectorXd SceneClearance::speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m,
+                                           std::vector<ChainJoint>& chain) {
   bool on_base = true;  // no moving joint between the link and the base: planar_radius_m applies
   Eigen::VectorXd L = Eigen::VectorXd::Zero(m.numDofs());
   double reach = radius_m;  // bound of the distance from the current joint origin to the body
@@ -34,6 +93,9 @@ Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, doubl
     if (J.type != JointType::Fixed) on_base = false;
     if (J.dof >= 0) L[J.dof] += per_unit;
     else if (J.mimic_dof >= 0) L[J.mimic_dof] += std::abs(J.mimic_multiplier) * per_unit;
+    if (J.type != JointType::Fixed && (J.dof >= 0 || J.mimic_dof >= 0))
+      chain.push_back({j, J.dof >= 0 ? J.dof : J.mimic_dof, J.dof >= 0 ? 1.0 : std::abs(J.mimic_multiplier),
+                       J.type == JointType::Prismatic, per_unit});
     reach += J.X_PJ.translation().norm() + travel;
     l = J.parent_link;
   }
@@ -45,28 +107,82 @@ Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, doubl
   return L;
 }
 
-// Largest distance of a point of the box from the origin of frame X_WL (planar: from its z axis).
-double radiusAbout(const Aabb& box_W, const Isometry3d& X_WL, bool planar) {
-  double r = 0.0;
-  for (int i = 0; i < 8; ++i) {
-    const Vector3d c((i & 1) ? box_W.max_m.x() : box_W.min_m.x(), (i & 2) ? box_W.max_m.y() : box_W.min_m.y(),
-                     (i & 4) ? box_W.max_m.z() : box_W.min_m.z());
-    const Vector3d p_L = X_WL.inverse() * c;
-    r = std::max(r, planar ? p_L.head<2>().norm() : p_L.norm());
+Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+  const int n = model_.numDofs();
+  if (body < 0 || body >= numBodies())
+    throw GeometryError("SceneClearance::pointSpeedBoundIn: no moving body " + std::to_string(body));
+  if (lo.size() != n || hi.size() != n)
+    throw GeometryError("SceneClearance::pointSpeedBoundIn: box of " + std::to_string(lo.size()) + " and " +
+                        std::to_string(hi.size()) + " entries, expected " + std::to_string(n));
+  const Moving& mv = bodies_[body];
+  // Centre c and half widths h; a dof without a finite interval gets h = inf (its terms fall
+  // back to the static bound) and any finite centre.
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(n), h(n);
+  for (int d = 0; d < n; ++d) {
+    if (std::isfinite(lo[d]) && std::isfinite(hi[d])) {
+      if (lo[d] > hi[d])
+        throw GeometryError("SceneClearance::pointSpeedBoundIn: dof " + std::to_string(d) + " has lower bound " +
+                            std::to_string(lo[d]) + " above upper bound " + std::to_string(hi[d]));
+      c[d] = 0.5 * (lo[d] + hi[d]);
+      h[d] = 0.5 * (hi[d] - lo[d]);
+    } else {
+      c[d] = std::isfinite(lo[d]) ? lo[d] : std::isfinite(hi[d]) ? hi[d] : 0.0;
+      h[d] = std::numeric_limits<double>::infinity();
+    }
   }
-  return r;
+  // The distances below do not depend on the planar base's pose (a rigid motion that keeps the
+  // base's z axis vertical through (x, y)): evaluate at the origin.
+  if (planar_) c.head<3>().setZero();
+  if (fk_q_.size() != n || fk_q_ != c) {
+    fk_q_ = c;
+    fk_X_WL_ = model_.forwardKinematics(c);
+  }
+  Eigen::VectorXd L = mv.L;
+  if (mv.chain.empty()) return L;
+  // From the link towards the root, for each ball: the distance of its centre from joint j's axis
+  // depends only on the joints after j (distal of it), and the centre moves relative to j's frame
+  // over the box by at most `growth_m`, the sum of the bounds found for the joints after j times
+  // their half widths (each holds at every configuration of the box, so on the straight path from
+  // c to any of them). Distance to an axis is 1-Lipschitz: every point of the body is within the
+  // radius of that bound. Each joint keeps the least of its static term and each ball's.
+  std::vector<double> term(mv.chain.size(), std::numeric_limits<double>::infinity());
+  double theta_m = mv.L.size() > 2 && planar_ ? mv.L[2] : 0.0;
+  for (const auto& [p_LC, r_m] : mv.balls_L) {
+    const Vector3d c_W = fk_X_WL_[mv.link] * p_LC;
+    double growth_m = 0.0;
+    for (std::size_t i = 0; i < mv.chain.size(); ++i) {
+      const ChainJoint& cj = mv.chain[i];
+      double centre_speed = 1.0;  // prismatic: per unit of the joint's value
+      if (!cj.prismatic) {
+        const Joint& J = model_.joints()[cj.joint];
+        const Isometry3d X_WJ = fk_X_WL_[J.parent_link] * J.X_PJ;
+        const Vector3d axis_W = (X_WJ.linear() * J.axis_J).normalized();
+        const Vector3d v = c_W - X_WJ.translation();
+        centre_speed = (v - v.dot(axis_W) * axis_W).norm() + growth_m;
+        term[i] = std::min(term[i], cj.scale * (centre_speed + r_m));
+      }
+      const double dh = h[cj.column];  // 0: the joint does not move over the box
+      if (dh > 0.0 && cj.scale * centre_speed > 0.0)
+        growth_m = std::isfinite(dh) ? growth_m + cj.scale * centre_speed * dh : std::numeric_limits<double>::infinity();
+    }
+    // A planar base's rotation: the distance from its z axis (through the origin at c).
+    if (planar_) theta_m = std::min(theta_m, c_W.head<2>().norm() + growth_m + r_m);
+  }
+  L.setZero();
+  for (std::size_t i = 0; i < mv.chain.size(); ++i) {
+    const ChainJoint& cj = mv.chain[i];
+    L[cj.column] += cj.prismatic ? cj.scale : std::min(cj.scale * cj.reach_m, term[i]);
+  }
+  if (planar_) {
+    L[0] = mv.L[0];  // translation: 1 per m (speedBound)
+    L[1] = mv.L[1];
+    L[2] = theta_m;
+  }
+  return L;
 }
-
-}  // namespace
-
-double ClearanceModel::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-  return (pointSpeedBound(body).array() * (b - a).array().abs()).sum();
-}
-
-// ---- SceneClearance ----
 
 double SceneClearance::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-  const Eigen::VectorXd& L = bodies_[body].L;
+  const Eigen::VectorXd L = pointSpeedBoundIn(body, a.cwiseMin(b), a.cwiseMax(b));
   if (!planar_) return (L.array() * (b - a).array().abs()).sum();
   // speedBound adds exactly 1 to L_0 and L_1 for the base's translation; anything above 1 is
   // another contribution and keeps its per-dof term.
@@ -87,20 +203,40 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
   scene.setRobotConfiguration(robot, q);
   const std::vector<Isometry3d> X_WL = model_.forwardKinematics(q);
   const Isometry3d X_WBase = planar ? poseFromPlanar(q[0], q[1], 0.0) : Isometry3d::Identity();
-  auto add = [&](BodyId b, int link) {
+  auto add = [&](BodyId b, int link, const std::vector<Geometry>* geometry_L) {
     Moving mv;
     mv.id = b;
     mv.link = link;
     const Aabb box = scene.bodyBounds(b);
     mv.radius_m = radiusAbout(box, scene.bodyPose(b), false);
-    mv.L = speedBound(model_, link, radiusAbout(box, X_WL[link], false), radiusAbout(box, X_WBase, true));
+    const double radius_link_m = radiusAbout(box, X_WL[link], false);
+    mv.L = speedBound(model_, link, radius_link_m, radiusAbout(box, X_WBase, true), mv.chain);
+    // Balls for pointSpeedBoundIn: about the link origin, and about the world box's centre or
+    // (links) the centre of the link-frame box of the geometry's vertices, whichever is smaller.
+    const Vector3d c_W = 0.5 * (box.min_m + box.max_m);
+    std::pair<Vector3d, double> origin{Vector3d::Zero(), radius_link_m};
+    std::pair<Vector3d, double> centre{X_WL[link].inverse() * c_W, 0.5 * (box.max_m - box.min_m).norm()};
+    if (geometry_L) {
+      const std::vector<Vector3d> p_L = hullPoints(*geometry_L);
+      Aabb box_L;
+      for (const Vector3d& p : p_L) box_L.extend(p);
+      const Vector3d c_L = 0.5 * (box_L.min_m + box_L.max_m);
+      double r_origin = 0.0, r_centre = 0.0;
+      for (const Vector3d& p : p_L) {
+        r_origin = std::max(r_origin, p.norm());
+        r_centre = std::max(r_centre, (p - c_L).norm());
+      }
+      origin.second = std::min(origin.second, r_origin);
+      if (!p_L.empty() && r_centre < centre.second) centre = {c_L, r_centre};
+    }
+    mv.balls_L = {origin, centre};
     bodies_.push_back(mv);
   };
-  for (BodyId b : scene.robotBodies(robot)) add(b, scene.linkOf(b));
+  for (BodyId b : scene.robotBodies(robot)) add(b, scene.linkOf(b), &model_.links()[scene.linkOf(b)].collision);
   for (const auto& [b, link] : attached) {
     if (link < 0 || link >= static_cast<int>(model_.links().size()))
       throw GeometryError("SceneClearance: attached body '" + scene.bodyName(b) + "' on a link that does not exist");
-    add(b, link);
+    add(b, link, nullptr);
   }
   scene.setRobotConfiguration(robot, q0);
 }

@@ -1,5 +1,7 @@
 # Trajectory smoothing (Ipopt) and time parameterization.
 weave_add_test(smoothing_tests SOURCES geometry/smoothing_test.cpp DEPS weave_geometry)
+# SceneClearance's point-speed bounds over boxes (pointSpeedBoundIn) against forward kinematics.
+weave_add_test(scene_clearance_tests SOURCES geometry/scene_clearance_test.cpp DEPS weave_geometry)
 # weave solve --no-smooth against the default (smoothed) run.
 add_test(NAME cli.solve.no_smooth
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_no_smooth.sh $<TARGET_FILE:weave>

@@ -10,12 +10,14 @@
 //
 // Smoothing solves, over the interior waypoints of the densified path (the ends are fixed):
 //   minimize   w_v * N   * sum_i |W (q_{i+1} - q_i)|^2 + w_a * N^3 * sum_i |W (q_{i+1} - 2 q_i + q_{i-1})|^2
-//   subject to joint limits, and for every segment i and moving body k
+//   subject to joint limits, the trust region (optional: every waypoint within trust_region of
+//              the warm start), and for every segment i and moving body k
 //              (d_k(q_i) + d_k(q_{i+1}) - delta_k(q_i, q_{i+1})) / 2 >= margin
-// where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
-// the segment (L_kj: its largest speed per unit of dof j; certification, densification and the
-// checks of candidates use the model's segmentMotionBound, at most that sum: for a planar base
-// sqrt(dx^2 + dy^2) replaces |dx| + |dy|). Distance is 1-Lipschitz in the
+// where delta_k = sum_j L_ikj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
+// the segment (L_ikj: its largest speed per unit of dof j over the segment's box widened by the
+// trust region, pointSpeedBoundIn; certification, densification and the checks of candidates use
+// the model's segmentMotionBound, at most that sum: for a planar base sqrt(dx^2 + dy^2) replaces
+// |dx| + |dy|). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of body k's clearance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
 // A row touching an end whose own clearance is below twice the margin keeps half of that end's
@@ -68,10 +70,16 @@ class ClearanceModel {
   // point moves at most sum_j L_kj |dq_j| when q moves linearly by dq.
   virtual const Eigen::VectorXd& pointSpeedBound(int body) const = 0;
   // Upper bound of how far (path length, meters) any point of body k moves while q moves
-  // linearly from a to b. The default is the per-dof sum sum_j L_kj |b_j - a_j|; a model may
-  // return less where it knows better, never more (the NLP's rows keep the per-dof sum, so they
-  // imply this bound's certificate).
+  // linearly from a to b. The default is the per-dof sum sum_j L_kj |b_j - a_j| with L from
+  // pointSpeedBoundIn over the segment's box; a model may return less where it knows better,
+  // never more (the NLP's rows keep the per-dof sum over a larger box, so they imply this
+  // bound's certificate).
   virtual double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
+  // Largest speed of a point of body k per unit speed of each dof at every configuration of the
+  // box [lo, hi] (per dof; entries may be infinite): at most pointSpeedBound(body), entry by
+  // entry. The NLP's rows use it over a box that holds both ends of a segment wherever Ipopt may
+  // move them (SmoothingOptions::trust_region). The default is pointSpeedBound(body).
+  virtual Eigen::VectorXd pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const;
   // Signed distance of each moving body to everything it may collide with (meters; +inf when
   // there is nothing), and, if `gradients` is given, d(distance)/dq for each (numBodies x n).
   virtual void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m,
@@ -95,9 +103,17 @@ class SceneClearance : public ClearanceModel {
   int numDofs() const override;
   int numBodies() const override { return static_cast<int>(bodies_.size()); }
   const Eigen::VectorXd& pointSpeedBound(int body) const override { return bodies_[body].L; }
-  // A planar base translates every point by (dx, dy): sqrt(dx^2 + dy^2) instead of |dx| + |dy|,
-  // plus the per-dof terms of every other dof.
+  // pointSpeedBoundIn over the segment's box [min(a, b), max(a, b)]; a planar base translates
+  // every point by (dx, dy): sqrt(dx^2 + dy^2) instead of |dx| + |dy|.
   double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override;
+  // From forward kinematics at the box's centre c (half widths h), for a ball fixed on the body's
+  // link that holds the body: a revolute joint j's term is the distance of the ball's centre from
+  // j's axis at c, plus how far the joints after j (towards the body) can move that centre
+  // relative to j over the box (their own terms times h), plus the ball's radius; at most the
+  // static term. Throws GeometryError for a box of the wrong size or with lo > hi; dofs without a
+  // finite interval keep the static terms of the joints before them. Bodies without a moving
+  // joint between them and the base keep the static bound.
+  Eigen::VectorXd pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const override;
   void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m, Eigen::MatrixXd* gradients) const override;
   bool collisionFree(const Eigen::VectorXd& q) const override;
   const Eigen::VectorXd& lowerLimits() const override;
@@ -105,12 +121,28 @@ class SceneClearance : public ClearanceModel {
   BodyId body(int k) const { return bodies_[k].id; }
 
  private:
+  // A moving joint between a body's link and the root, with its term of the static bound.
+  struct ChainJoint {
+    int joint = -1;
+    int column = -1;     // the dof that moves it (a mimic joint: the mimicked dof)
+    double scale = 1.0;  // |mimic multiplier|, 1 for an actuated joint
+    bool prismatic = false;
+    double reach_m = 0.0;  // static bound of the distance from its origin to the body (prismatic: 1)
+  };
   struct Moving {
     BodyId id = -1;
     int link = -1;  // robot link that moves it
     Eigen::VectorXd L;
     double radius_m = 0.0;  // every point of the body within this of its frame's origin
+    // Balls fixed on the link that hold the body (centre in the link frame, radius), for
+    // pointSpeedBoundIn: about the link frame's origin, and the smallest found.
+    std::vector<std::pair<Vector3d, double>> balls_L;
+    std::vector<ChainJoint> chain;  // link first
   };
+  // The static bound L: per joint between the link and the root, a bound of the distance from
+  // its origin to the body (the chain of link offsets plus radius_m); fills `chain`.
+  static Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m,
+                                    std::vector<ChainJoint>& chain);
   // d(p_W fixed on `link`)/dq, 3 x n.
   Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const;
   int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
@@ -125,6 +157,9 @@ class SceneClearance : public ClearanceModel {
   bool has_floor_ = false;
   bool planar_ = false;  // planar base: dofs 0, 1 translate every moving body by 1 m per m
   Vector2d floor_min_m_ = Vector2d::Zero(), floor_max_m_ = Vector2d::Zero();
+  // Forward kinematics at the last box centre (pointSpeedBoundIn is called per body on one box).
+  mutable Eigen::VectorXd fk_q_;
+  mutable std::vector<Isometry3d> fk_X_WL_;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -151,6 +186,11 @@ struct SmoothingOptions {
   // its direction on that segment and |dq| enters the clearance rows as s dq (one variable and
   // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
   double fix_direction_above = 0.005;
+  // Trust region (per dof, dof units; empty: none): Ipopt keeps every waypoint within this of the
+  // warm start. The NLP's rows take the point-speed bounds over each segment's box widened by it
+  // (ClearanceModel::pointSpeedBoundIn), which for an arm are much tighter near the warm start
+  // than the bounds over every configuration.
+  Eigen::VectorXd trust_region;
   // Ipopt (3.11, MUMPS; adaptive barrier with the probing oracle). 40: the narrow-passage test
   // needs 31 with these options (30 with the progress stop below).
   int max_iterations = 40;
@@ -195,6 +235,7 @@ struct SmoothingResult {
   double length_before = 0.0;  // W-metric path length
   double length_after = 0.0;
   // Certified lower bound of the clearance along the returned path (certifiedClearance). Meters.
+  // 0 (not certified) for a result returned past the deadline.
   double min_clearance_m = 0.0;
   int waypoints = 0;  // of the optimized (densified) path
   // Ipopt converged. When it did not but saw a feasible point that improves on the warm start,

@@ -1,0 +1,420 @@
+// SceneClearance's point-speed bounds: the configuration-dependent bound over a box
+// (pointSpeedBoundIn) and the segment bound built on it (segmentMotionBound) hold for every point
+// of every moving body, checked against forward kinematics of the bodies' collision geometry
+// (every mesh vertex, box corner, prism vertex; rims of cylinders) and points inside it.
+#include "weave/geometry/trajectory.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "weave/geometry/collision_scene.h"
+#include "weave/geometry/robot_model.h"
+
+namespace weave::geometry {
+namespace {
+
+const std::string kPandaUrdf = WEAVE_SOURCE_DIR "/examples/robots/franka_panda/panda.urdf";
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Points of a shape posed at X_BG, in frame B.
+void appendPoints(const Geometry& g, std::vector<Vector3d>& out_B) {
+  std::vector<Vector3d> p_G;
+  std::visit(
+      [&](const auto& s) {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, Box>) {
+          for (int i = 0; i < 8; ++i)
+            p_G.emplace_back(((i & 1) ? 0.5 : -0.5) * s.size_m.x(), ((i & 2) ? 0.5 : -0.5) * s.size_m.y(),
+                             ((i & 4) ? 0.5 : -0.5) * s.size_m.z());
+        } else if constexpr (std::is_same_v<T, Cylinder>) {
+          for (int i = 0; i < 32; ++i)
+            for (double z : {-0.5 * s.length_m, 0.5 * s.length_m})
+              p_G.emplace_back(s.radius_m * std::cos(2 * M_PI * i / 32), s.radius_m * std::sin(2 * M_PI * i / 32), z);
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          for (int i = 0; i < 27; ++i) {
+            const Vector3d d(i % 3 - 1.0, (i / 3) % 3 - 1.0, i / 9 - 1.0);
+            if (d.norm() > 0) p_G.push_back(s.radius_m * d.normalized());
+          }
+        } else if constexpr (std::is_same_v<T, Mesh>) {
+          p_G = s.mesh->vertices_m;
+        } else if constexpr (std::is_same_v<T, Prism>) {
+          for (const Vector2d& v : s.polygon_m)
+            for (double z : {-0.5 * s.height_m, 0.5 * s.height_m}) p_G.emplace_back(v.x(), v.y(), z);
+        }
+      },
+      g.shape);
+  for (const Vector3d& p : p_G) out_B.push_back(g.X_BG * p);
+}
+
+// Points of one moving body in the frame of the link that moves it.
+struct BodyPoints {
+  int link = -1;
+  std::vector<Vector3d> p_L;
+};
+
+// A robot in a scene, with boxes it holds; the points of every SceneClearance body.
+struct Rig {
+  RobotModel model;
+  CollisionScene scene;
+  RobotId robot = -1;
+  std::vector<std::pair<BodyId, int>> attached;
+  std::vector<BodyPoints> attached_points;
+
+  explicit Rig(RobotModel m) : model(std::move(m)) { robot = scene.addRobot(model); }
+
+  // A box held by `link` at X_LB (link frame), attached at the current configuration.
+  void attachBox(const std::string& name, int link, const Vector3d& size_m, const Isometry3d& X_LB) {
+    const Isometry3d X_WL = model.forwardKinematics(scene.robotConfiguration(robot))[link];
+    const Geometry box{Box{size_m}, Isometry3d::Identity()};
+    const BodyId b = scene.addBody(name, BodyKind::Movable, {box}, X_WL * X_LB);
+    scene.attach(b, robot, link);
+    attached.push_back({b, link});
+    BodyPoints bp{link, {}};
+    std::vector<Vector3d> p_B;
+    appendPoints(box, p_B);
+    for (const Vector3d& p : p_B) bp.p_L.push_back(X_LB * p);
+    attached_points.push_back(bp);
+  }
+
+  // Per SceneClearance body: every vertex of its geometry and points inside it (the bounds are for
+// the body's points; a link frame's origin need not be one, e.g. for a carried box).
+  std::vector<BodyPoints> points(const SceneClearance& c) const {
+    std::vector<BodyPoints> out;
+    const std::vector<BodyId>& links = scene.robotBodies(robot);
+    for (int k = 0; k < c.numBodies(); ++k) {
+      const BodyId b = c.body(k);
+      BodyPoints bp;
+      if (std::find(links.begin(), links.end(), b) != links.end()) {
+        bp.link = scene.linkOf(b);
+        for (const Geometry& g : model.links()[bp.link].collision) appendPoints(g, bp.p_L);
+      } else {
+        for (std::size_t i = 0; i < attached.size(); ++i)
+          if (attached[i].first == b) bp = attached_points[i];
+      }
+      EXPECT_GE(bp.link, 0) << "body " << k;
+      EXPECT_FALSE(bp.p_L.empty()) << "body " << k;
+      // Points inside: the vertices' centroid and seeded convex combinations of vertex pairs.
+      std::mt19937 rng(static_cast<std::uint32_t>(k));
+      std::uniform_int_distribution<std::size_t> pick(0, bp.p_L.size() - 1);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      Vector3d centroid = Vector3d::Zero();
+      for (const Vector3d& p : bp.p_L) centroid += p / double(bp.p_L.size());
+      for (int i = 0; i < 20; ++i) {
+        const double t = u(rng);
+        bp.p_L.push_back(t * bp.p_L[pick(rng)] + (1 - t) * bp.p_L[pick(rng)]);
+      }
+      bp.p_L.push_back(centroid);
+      out.push_back(bp);
+    }
+    return out;
+  }
+};
+
+// Largest path length of a point of each body while q moves linearly from a to b, summed over
+// `steps` pieces.
+std::vector<double> travelled(const RobotModel& model, const std::vector<BodyPoints>& bodies, const Eigen::VectorXd& a,
+                              const Eigen::VectorXd& b, int steps = 200) {
+  std::vector<std::vector<double>> length(bodies.size());
+  std::vector<std::vector<Vector3d>> last(bodies.size());
+  for (int t = 0; t <= steps; ++t) {
+    const std::vector<Isometry3d> X_WL = model.forwardKinematics(a + (b - a) * (double(t) / steps));
+    for (std::size_t k = 0; k < bodies.size(); ++k) {
+      const BodyPoints& bp = bodies[k];
+      if (t == 0) {
+        length[k].assign(bp.p_L.size(), 0.0);
+        last[k].resize(bp.p_L.size());
+      }
+      for (std::size_t i = 0; i < bp.p_L.size(); ++i) {
+        const Vector3d p_W = X_WL[bp.link] * bp.p_L[i];
+        if (t > 0) length[k][i] += (p_W - last[k][i]).norm();
+        last[k][i] = p_W;
+      }
+    }
+  }
+  std::vector<double> out;
+  for (const auto& l : length) out.push_back(*std::max_element(l.begin(), l.end()));
+  return out;
+}
+
+// Speed of each point of the body per unit of each dof at q (points x dofs): |v_o + w x (p - o)|
+// from the Jacobian at the link frame's origin o.
+Eigen::MatrixXd pointSpeeds(const RobotModel& model, const BodyPoints& body, const Eigen::VectorXd& q) {
+  const Isometry3d X_WL = model.forwardKinematics(q)[body.link];
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> J = model.pointJacobian(q, body.link, X_WL.translation());
+  Eigen::MatrixXd speed(body.p_L.size(), model.numDofs());
+  for (std::size_t i = 0; i < body.p_L.size(); ++i) {
+    const Vector3d r_W = X_WL.linear() * body.p_L[i];
+    for (int j = 0; j < model.numDofs(); ++j)
+      speed(i, j) = (J.block<3, 1>(3, j) + J.block<3, 1>(0, j).cross(r_W)).norm();
+  }
+  return speed;
+}
+
+// Seeded random boxes inside the joint limits (a planar base's x, y in [-2, 2] m, theta in
+// [-pi, pi]): half widths up to max_half_rad for revolute dofs, up to a quarter of the range for
+// prismatic (finger) dofs and up to 0.5 m for the base's translation.
+struct BoxSampler {
+  const RobotModel& model;
+  std::mt19937 rng;
+  double max_half_rad = 0.5;
+
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+  void sample(Eigen::VectorXd& lo, Eigen::VectorXd& hi, double fixed_half = -1.0) {
+    const int n = model.numDofs();
+    lo.resize(n);
+    hi.resize(n);
+    const bool planar = model.baseType() == BaseType::Planar;
+    for (int d = 0; d < n; ++d) {
+      double l = model.lowerLimits()[d], u = model.upperLimits()[d];
+      double h_max = max_half_rad;
+      if (planar && d < 2) {
+        l = -2.0, u = 2.0, h_max = 0.5;
+      } else if (planar && d == 2) {
+        l = -M_PI, u = M_PI;
+      } else if (!std::isfinite(l) || !std::isfinite(u)) {
+        l = -M_PI, u = M_PI;
+      } else if (u - l < 0.2) {
+        h_max = 0.25 * (u - l);  // the fingers
+      }
+      const double h = fixed_half >= 0 && !(planar && d < 2) && u - l >= 0.2 ? fixed_half : uniform(0.0, h_max);
+      const double c = uniform(l, u);
+      lo[d] = std::max(l, c - h);
+      hi[d] = std::min(u, c + h);
+    }
+  }
+  Eigen::VectorXd inside(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+    Eigen::VectorXd q(lo.size());
+    for (Eigen::Index d = 0; d < q.size(); ++d) q[d] = uniform(lo[d], hi[d]);
+    return q;
+  }
+};
+
+// For seeded boxes and pairs a, b inside them: the bound over the box is at most the static one
+// entry by entry; every point's speed per dof (Jacobian column) at a, b and a third configuration
+// of the box is within it; and the finely integrated travel of every point from a to b is within
+// both the box bound and segmentMotionBound. Returns the number of (pair, body) checks.
+int checkBounds(const Rig& rig, const SceneClearance& c, std::uint32_t seed, int boxes, int pairs) {
+  const std::vector<BodyPoints> bodies = rig.points(c);
+  BoxSampler sampler{rig.model, std::mt19937(seed)};
+  int checks = 0;
+  Eigen::VectorXd lo, hi;
+  for (int box = 0; box < boxes; ++box) {
+    sampler.sample(lo, hi);
+    std::vector<Eigen::VectorXd> L_box;
+    for (int k = 0; k < c.numBodies(); ++k) {
+      L_box.push_back(c.pointSpeedBoundIn(k, lo, hi));
+      for (int j = 0; j < c.numDofs(); ++j)
+        EXPECT_LE(L_box[k][j], c.pointSpeedBound(k)[j] + 1e-12) << "body " << k << " dof " << j;
+    }
+    for (int pair = 0; pair < pairs; ++pair) {
+      const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+      const Eigen::VectorXd m = sampler.inside(lo, hi);
+      for (const Eigen::VectorXd* q : {&a, &b, &m})
+        for (int k = 0; k < c.numBodies(); ++k) {
+          const Eigen::MatrixXd speed = pointSpeeds(rig.model, bodies[k], *q);
+          for (int j = 0; j < c.numDofs(); ++j)
+            EXPECT_LE(speed.col(j).maxCoeff(), L_box[k][j] + 1e-9) << "box " << box << " body " << k << " dof " << j;
+        }
+      const std::vector<double> moved = travelled(rig.model, bodies, a, b);
+      for (int k = 0; k < c.numBodies(); ++k) {
+        const double per_dof = (L_box[k].array() * (b - a).array().abs()).sum();
+        EXPECT_LE(moved[k], per_dof + 1e-9) << "box " << box << " pair " << pair << " body " << k;
+        EXPECT_LE(moved[k], c.segmentMotionBound(k, a, b) + 1e-9) << "box " << box << " pair " << pair << " body " << k;
+        ++checks;
+      }
+    }
+  }
+  return checks;
+}
+
+RobotModel mobilePanda() {
+  RobotModel m = RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Planar, poseFromXyzRpy({0.15, -0.05, 0.45}, {0, 0, 0.3}));
+  m.setPlatform(Platform{{{-0.4, -0.3}, {0.4, -0.3}, {0.4, 0.3}, {-0.4, 0.3}}, 0.45});
+  return m;
+}
+
+TEST(SceneClearanceSpeed, PandaBoxBoundHoldsForEveryVertex) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  const int hand = rig.model.linkIndex("panda_hand");
+  rig.attachBox("held", hand, {0.05, 0.06, 0.08}, poseFromXyzRpy({0.0, 0.0, 0.14}, {0.0, 0.0, 0.4}));
+  SceneClearance c(rig.scene, rig.robot, rig.attached);
+  EXPECT_GT(checkBounds(rig, c, 7, 30, 4), 0);
+}
+
+TEST(SceneClearanceSpeed, MobilePandaBoxBoundHoldsForEveryVertex) {
+  Rig rig(mobilePanda());
+  const int hand = rig.model.linkIndex("panda_hand");
+  rig.attachBox("held", hand, {0.05, 0.06, 0.08}, poseFromXyzRpy({0.0, 0.0, 0.14}, {0.0, 0.0, 0.4}));
+  Eigen::VectorXd q = rig.model.neutralConfiguration();
+  q.head<3>() << 0.7, -0.4, 1.1;  // the bounds do not depend on where the base stood at construction
+  rig.scene.setRobotConfiguration(rig.robot, q);
+  SceneClearance c(rig.scene, rig.robot, rig.attached);
+  EXPECT_GT(checkBounds(rig, c, 11, 30, 4), 0);
+}
+
+// Larger boxes (half widths up to 1.5 rad): the growth terms dominate and entries fall back to
+// the static bound; still sound.
+TEST(SceneClearanceSpeed, WideBoxesStaySound) {
+  Rig rig(mobilePanda());
+  SceneClearance c(rig.scene, rig.robot);
+  const std::vector<BodyPoints> bodies = rig.points(c);
+  BoxSampler sampler{rig.model, std::mt19937(5)};
+  sampler.max_half_rad = 1.5;
+  Eigen::VectorXd lo, hi;
+  for (int box = 0; box < 20; ++box) {
+    sampler.sample(lo, hi);
+    const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+    const std::vector<double> moved = travelled(rig.model, bodies, a, b);
+    for (int k = 0; k < c.numBodies(); ++k) {
+      const Eigen::VectorXd L = c.pointSpeedBoundIn(k, lo, hi);
+      EXPECT_LE(moved[k], (L.array() * (b - a).array().abs()).sum() + 1e-9) << "box " << box << " body " << k;
+      EXPECT_LE(moved[k], c.segmentMotionBound(k, a, b) + 1e-9) << "box " << box << " body " << k;
+    }
+  }
+}
+
+// The reason for the bound: on boxes of half width 0.1 rad the hand's speed bound is well below
+// the static (worst case over all configurations) one.
+TEST(SceneClearanceSpeed, MuchTighterThanStaticOnSmallBoxes) {
+  for (const bool mobile : {false, true}) {
+    Rig rig(mobile ? mobilePanda() : RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+    SceneClearance c(rig.scene, rig.robot);
+    int hand_body = -1;
+    for (int k = 0; k < c.numBodies(); ++k)
+      if (rig.scene.linkOf(c.body(k)) == rig.model.linkIndex("panda_hand")) hand_body = k;
+    ASSERT_GE(hand_body, 0);
+    BoxSampler sampler{rig.model, std::mt19937(3)};
+    Eigen::VectorXd lo, hi;
+    std::vector<double> ratio;
+    const int from = mobile ? 2 : 0;  // the base's translation is 1 m per m in both
+    const double static_sum = c.pointSpeedBound(hand_body).tail(c.numDofs() - from).sum();
+    for (int box = 0; box < 50; ++box) {
+      sampler.sample(lo, hi, 0.1);
+      ratio.push_back(c.pointSpeedBoundIn(hand_body, lo, hi).tail(c.numDofs() - from).sum() / static_sum);
+    }
+    std::sort(ratio.begin(), ratio.end());
+    const double median = ratio[ratio.size() / 2];
+    std::printf("%s hand, half width 0.1 rad: sum_j L_j(box) / sum_j L_static_j median %.3f, range %.3f .. %.3f\n",
+                mobile ? "mobile Panda" : "Panda", median, ratio.front(), ratio.back());
+    EXPECT_LT(median, 0.8);
+    EXPECT_LE(ratio.back(), 1.0);
+  }
+}
+
+// A box inside another gets a bound at most the other's (up to rounding): the smoother's rows
+// over a trust region then imply the certificate over the segment's own box.
+TEST(SceneClearanceSpeed, NestedBoxesGiveSmallerBounds) {
+  Rig rig(mobilePanda());
+  SceneClearance c(rig.scene, rig.robot);
+  BoxSampler sampler{rig.model, std::mt19937(17)};
+  Eigen::VectorXd lo, hi;
+  for (int box = 0; box < 30; ++box) {
+    sampler.sample(lo, hi);
+    const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+    for (int k = 0; k < c.numBodies(); ++k) {
+      const Eigen::VectorXd outer = c.pointSpeedBoundIn(k, lo, hi), inner = c.pointSpeedBoundIn(k, a.cwiseMin(b), a.cwiseMax(b));
+      for (int j = 0; j < c.numDofs(); ++j) EXPECT_LE(inner[j], outer[j] + 1e-12) << "box " << box << " body " << k;
+    }
+  }
+}
+
+// Where the base stands does not matter, and an unbounded base interval (the smoother's boxes
+// for x, y, theta may be infinite) gives the same bound as a bounded one.
+TEST(SceneClearanceSpeed, BaseIntervalsDoNotChangeTheArmTerms) {
+  Rig rig(mobilePanda());
+  SceneClearance c(rig.scene, rig.robot);
+  BoxSampler sampler{rig.model, std::mt19937(23)};
+  Eigen::VectorXd lo, hi;
+  for (int box = 0; box < 10; ++box) {
+    sampler.sample(lo, hi);
+    Eigen::VectorXd lo_inf = lo, hi_inf = hi;
+    lo_inf.head<3>().setConstant(-kInf);
+    hi_inf.head<3>().setConstant(kInf);
+    for (int k = 0; k < c.numBodies(); ++k) {
+      const Eigen::VectorXd L = c.pointSpeedBoundIn(k, lo, hi), L_inf = c.pointSpeedBoundIn(k, lo_inf, hi_inf);
+      for (int j = 0; j < c.numDofs(); ++j) EXPECT_NEAR(L[j], L_inf[j], 1e-12) << "body " << k << " dof " << j;
+    }
+  }
+}
+
+// An arm dof without a finite interval: the joints before it (towards the root) fall back to
+// their static terms, and the result stays sound at every configuration within the limits.
+TEST(SceneClearanceSpeed, InfiniteArmIntervalFallsBackToStatic) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  SceneClearance c(rig.scene, rig.robot);
+  const std::vector<BodyPoints> bodies = rig.points(c);
+  const int n = c.numDofs();
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -kInf), hi = Eigen::VectorXd::Constant(n, kInf);
+  int hand_body = -1;
+  for (int k = 0; k < c.numBodies(); ++k)
+    if (rig.scene.linkOf(c.body(k)) == rig.model.linkIndex("panda_hand")) hand_body = k;
+  ASSERT_GE(hand_body, 0);
+  const Eigen::VectorXd L = c.pointSpeedBoundIn(hand_body, lo, hi);
+  // Joints 1 to 4: a joint after them moves the hand with an unbounded interval. (The last ones
+  // may stay tighter: the hand's balls are centred on joint 7's axis, which then moves nothing.)
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(L[j], c.pointSpeedBound(hand_body)[j]) << "dof " << j;
+  for (int j = 0; j < n; ++j) EXPECT_LE(L[j], c.pointSpeedBound(hand_body)[j]) << "dof " << j;
+  BoxSampler sampler{rig.model, std::mt19937(29)};
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::VectorXd q = sampler.inside(rig.model.lowerLimits(), rig.model.upperLimits());
+    for (int k = 0; k < c.numBodies(); ++k) {
+      const Eigen::VectorXd Lk = c.pointSpeedBoundIn(k, lo, hi);
+      const Eigen::MatrixXd speed = pointSpeeds(rig.model, bodies[k], q);
+      for (int j = 0; j < n; ++j) ASSERT_LE(speed.col(j).maxCoeff(), Lk[j] + 1e-9) << "body " << k << " dof " << j;
+    }
+  }
+}
+
+// A planar robot without an arm: exactly the static bound and the former segment bound
+// (hypot(dx, dy) + L_theta |dtheta|), for the base and what it carries.
+TEST(SceneClearanceSpeed, FootprintRobotKeepsTheStaticBound) {
+  Rig rig(RobotModel::planarFootprint("bot", Footprint{0, {{-0.3, -0.2}, {0.4, -0.2}, {0.4, 0.25}, {-0.3, 0.2}}}, 0.6));
+  Eigen::VectorXd q(3);
+  q << 0.5, -1.0, 0.7;
+  rig.scene.setRobotConfiguration(rig.robot, q);
+  rig.attachBox("crate", 0, {0.3, 0.2, 0.2}, poseFromXyzRpy({0.6, 0.1, 0.7}, {0, 0, 0.3}));
+  SceneClearance c(rig.scene, rig.robot, rig.attached);
+  ASSERT_EQ(c.numBodies(), 2);
+  BoxSampler sampler{rig.model, std::mt19937(31)};
+  Eigen::VectorXd lo, hi;
+  for (int box = 0; box < 20; ++box) {
+    sampler.sample(lo, hi);
+    const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::VectorXd& L = c.pointSpeedBound(k);
+      const Eigen::VectorXd L_box = c.pointSpeedBoundIn(k, lo, hi);
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(L_box[j], L[j]) << "body " << k << " dof " << j;
+      EXPECT_EQ(c.segmentMotionBound(k, a, b), std::hypot(b[0] - a[0], b[1] - a[1]) + L[2] * std::abs(b[2] - a[2]));
+    }
+  }
+  EXPECT_GT(checkBounds(rig, c, 37, 10, 3), 0);
+}
+
+TEST(SceneClearanceSpeed, BadBoxesAreErrors) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  SceneClearance c(rig.scene, rig.robot);
+  const Eigen::VectorXd q = rig.model.neutralConfiguration();
+  EXPECT_THROW(c.pointSpeedBoundIn(0, q.head(3), q.head(3)), GeometryError);
+  Eigen::VectorXd hi = q;
+  hi[2] -= 0.1;
+  try {
+    c.pointSpeedBoundIn(0, q, hi);
+    ADD_FAILURE() << "no error for a box with lo > hi";
+  } catch (const GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("dof 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(c.pointSpeedBoundIn(c.numBodies(), q, q), GeometryError);
+  EXPECT_THROW(c.pointSpeedBoundIn(-1, q, q), GeometryError);
+}
+
+}  // namespace
+}  // namespace weave::geometry
