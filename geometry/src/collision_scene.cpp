@@ -69,6 +69,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <set>
 #include <tuple>
@@ -664,15 +665,39 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
   return out;
 }
 
+// The FCL geometry of a mesh (its BVH, or a robot link's hull: null when the hull is not used),
+// built once per mesh and process and shared by every scene: loadMesh caches meshes, so scenes
+// built again from the same problem (the solver, the smoothing stage, the validator) find them
+// here. Computing the Panda's link hulls was about a quarter of a table-top solve when every
+// scene did it. An entry whose mesh has been freed is built again (the address may be reused).
+// FCL's queries do not modify the geometry, so sharing it is safe.
+template <class Build>
+GeometryPtr sharedGeometry(const std::shared_ptr<const TriangleMesh>& mesh, bool hull, Build build) {
+  struct Entry {
+    std::weak_ptr<const TriangleMesh> mesh;
+    GeometryPtr geometry;
+  };
+  static std::mutex mutex;
+  static std::map<std::pair<const TriangleMesh*, bool>, Entry> cache;
+  const std::pair<const TriangleMesh*, bool> key{mesh.get(), hull};
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(key);
+    if (it != cache.end() && it->second.mesh.lock() == mesh) return it->second.geometry;
+  }
+  GeometryPtr g = build();
+  std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();)  // drop entries of freed meshes
+    it = it->second.mesh.expired() ? cache.erase(it) : std::next(it);
+  cache[key] = Entry{mesh, g};
+  return g;
+}
+
 struct CollisionScene::Impl {
   std::vector<Body> bodies;
   std::vector<Robot> robots;
   std::unordered_map<std::string, BodyId> by_name;
   std::set<std::pair<BodyId, BodyId>> allowed;  // explicit allowCollision pairs (a < b)
-  std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>>
-      bvh_cache;
-  // Robot link meshes: their hull when it is used (null: the BVH), by mesh.
-  std::map<const TriangleMesh*, std::pair<std::shared_ptr<const TriangleMesh>, GeometryPtr>> hull_cache;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
       std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
   // Moved objects whose broad-phase leaves are refitted lazily, before the manager's next use
@@ -745,28 +770,24 @@ struct CollisionScene::Impl {
               for (const auto& t : s.mesh->triangles)
                 for (int i : t)
                   if (i < 0 || i >= nv) fail("triangle index out of range");
-              auto& slot = bvh_cache[s.mesh.get()];
-              if (!slot.second) slot = {s.mesh, makeBvh(*s.mesh)};
               if (b.kind == BodyKind::RobotLink) {
                 // A closed, nearly convex link mesh is its hull: solid, and GJK instead of BVH.
-                auto& hull = hull_cache[s.mesh.get()];
-                if (!hull.first) {
-                  hull.first = s.mesh;
-                  try {
-                    const MeshHull h = convexHullOf(*s.mesh);
-                    if (h.closed ? h.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * h.mesh_volume_m3
-                                 : h.max_gap_m <= kRobotHullMaxGap_m)
-                      hull.second = makeConvex(h.hull);
-                  } catch (const GeometryError&) {
-                    // flat: stays a BVH surface
-                  }
-                }
-                if (hull.second) {
-                  add(hull.second);
+                if (GeometryPtr hull = sharedGeometry(s.mesh, true, [&]() -> GeometryPtr {
+                      try {
+                        const MeshHull h = convexHullOf(*s.mesh);
+                        if (h.closed ? h.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * h.mesh_volume_m3
+                                     : h.max_gap_m <= kRobotHullMaxGap_m)
+                          return makeConvex(h.hull);
+                      } catch (const GeometryError&) {
+                        // flat: stays a BVH surface
+                      }
+                      return nullptr;
+                    })) {
+                  add(hull);
                   return;
                 }
               }
-              add(slot.second);
+              add(sharedGeometry(s.mesh, false, [&] { return makeBvh(*s.mesh); }));
             },
             [&](const Prism& s) {
               if (!positive(s.height_m)) fail("height must be positive");
