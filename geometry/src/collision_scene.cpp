@@ -670,7 +670,11 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
 // built again from the same problem (the solver, the smoothing stage, the validator) find them
 // here. Computing the Panda's link hulls was about a quarter of a table-top solve when every
 // scene did it. An entry whose mesh has been freed is built again (the address may be reused).
-// FCL's queries do not modify the geometry, so sharing it is safe.
+// Meshes are immutable once shared (Mesh holds a shared_ptr<const TriangleMesh>; loadMesh hands
+// out its cached copy): one changed in place through another pointer would keep its old geometry
+// here. FCL's queries do not modify the geometry, but constructing an fcl::CollisionObject on it
+// computes its local AABB in place: scenes sharing meshes must not be built concurrently (weave
+// builds them on one thread). The mutex only guards the cache itself.
 template <class Build>
 GeometryPtr sharedGeometry(const std::shared_ptr<const TriangleMesh>& mesh, bool hull, Build build) {
   struct Entry {

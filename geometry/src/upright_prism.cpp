@@ -53,6 +53,29 @@ Axis satAxis(const UprightPrism& P, const UprightPrism& Q) {
   return best;
 }
 
+// The point of Q deepest across P's edge `axis.edge` (for penetration witnesses). Where several
+// of Q's vertices are that deep (an edge of Q parallel to P's, as with boxes turned alike), the
+// middle of the part of that edge of Q that lies along P's edge, so that both witnesses are on
+// the bodies (the first of them could be far beyond P's edge); else the deepest vertex.
+Vector2d deepestPoint(const UprightPrism& P, const Axis& axis, const UprightPrism& Q) {
+  const Vector2d& nrm = P.normals_W[axis.edge];
+  const Vector2d& e0 = P.vertices_W[axis.edge];
+  const Vector2d& e1 = P.vertices_W[(axis.edge + 1) % P.vertices_W.size()];
+  const Vector2d t = (e1 - e0).normalized();
+  const double low = nrm.dot(Q.vertices_W[axis.vertex]);
+  const double scale = std::max(1.0, (e1 - e0).norm());
+  double lo = kInf, hi = -kInf;  // along t, relative to e0: the tied vertices' extent
+  for (const Vector2d& v : Q.vertices_W)
+    if (nrm.dot(v) <= low + 1e-12 * scale) {
+      lo = std::min(lo, t.dot(v - e0));
+      hi = std::max(hi, t.dot(v - e0));
+    }
+  if (!(hi > lo)) return Q.vertices_W[axis.vertex];
+  const double a = std::max(lo, 0.0), b = std::min(hi, (e1 - e0).norm());
+  const double m = a <= b ? 0.5 * (a + b) : (hi < 0.0 ? hi : lo);  // no overlap: the tied end nearest the edge
+  return e0 + m * t + (low - nrm.dot(e0)) * nrm;
+}
+
 // Nearest points of separated convex polygons: the closest vertex-edge pair of either.
 double separatedPolygons(const UprightPrism& A, const UprightPrism& B, Vector2d* q_a, Vector2d* q_b) {
   double best = kInf;
@@ -88,11 +111,11 @@ Section polygonPolygon(const UprightPrism& A, const UprightPrism& B, bool witnes
   }
   if (ab.s >= ba.s) {  // least penetration across a's edge: n is its outward normal
     out.d = ab.s;
-    out.q_b = B.vertices_W[ab.vertex];
+    out.q_b = deepestPoint(A, ab, B);
     out.q_a = out.q_b - ab.s * A.normals_W[ab.edge];
   } else {  // across b's edge: n is minus its outward normal
     out.d = ba.s;
-    out.q_a = A.vertices_W[ba.vertex];
+    out.q_a = deepestPoint(B, ba, A);
     out.q_b = out.q_a - ba.s * B.normals_W[ba.edge];
   }
   return out;

@@ -488,5 +488,36 @@ TEST(UprightPrismScene, RobotFootprintUsesTheClosedForm) {
   EXPECT_TRUE(s.inCollision(base, post));
 }
 
+// Boxes turned alike (yaw in multiples of 90 degrees) have parallel edges: several vertices are
+// equally deep, and the penetration witnesses must still lie on the bodies (the gradients of the
+// smoother's clearance are taken at them). Review finding: the first tied vertex was used, up to
+// 0.8 m beyond the other body's edge.
+TEST(UprightPrismScene, PenetrationWitnessesOfParallelBoxesLieOnTheBodies) {
+  auto outside = [](const Vector3d& p, const Vector3d& c, const Vector3d& h) { return ((p - c).cwiseAbs() - h).maxCoeff(); };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> size(0.1, 1.0), offset(-0.6, 0.6);
+  int overlapping = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Vector3d ha(size(rng) / 2, size(rng) / 2, 0.5), hb(size(rng) / 2, size(rng) / 2, 0.5);
+    const int quarter = trial % 4;
+    const Vector3d cb(offset(rng), offset(rng), 0.5 + 0.2 * offset(rng));
+    CollisionScene scene;
+    const BodyId a = scene.addBody("a", BodyKind::Movable, {{Box{2 * ha}, Isometry3d::Identity()}},
+                                   poseFromXyzRpy({0, 0, 0.5}, {0, 0, 0}));
+    // A box turned by a quarter turn is the box with its x and y sizes swapped.
+    const Vector3d sb = quarter % 2 ? Vector3d(2 * hb.y(), 2 * hb.x(), 2 * hb.z()) : Vector3d(2 * hb);
+    const BodyId b = scene.addBody("b", BodyKind::Movable, {{Box{sb}, Isometry3d::Identity()}},
+                                   poseFromXyzRpy(cb, {0, 0, quarter * M_PI / 2}));
+    const DistanceResult d = scene.distance(a, b);
+    if (!(d.distance_m < 0.0)) continue;
+    ++overlapping;
+    const Vector3d p_a = d.a == a ? d.p_W_a : d.p_W_b, p_b = d.a == a ? d.p_W_b : d.p_W_a;
+    ASSERT_LE(outside(p_a, Vector3d(0, 0, 0.5), ha), 1e-9) << "trial " << trial;
+    ASSERT_LE(outside(p_b, cb, hb), 1e-9) << "trial " << trial;
+    EXPECT_NEAR((p_a - p_b).norm(), -d.distance_m, 1e-9) << "trial " << trial;
+  }
+  EXPECT_GT(overlapping, 500);
+}
+
 }  // namespace
 }  // namespace weave::geometry
