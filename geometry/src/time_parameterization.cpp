@@ -3,7 +3,8 @@
 // The velocity limit caps each sigma_k; the acceleration at sample k involves only sigma_{k-1}
 // and sigma_k and is always met when either tends to 0 (the averaged time step grows without
 // bound), so:
-//   forward pass:  sigma_k = the largest value <= its cap that meets sample k given sigma_{k-1};
+//   forward pass:  sigma_k = the largest value <= its cap that meets sample k given sigma_{k-1}
+//                  (at least the previous piece's speed or the cap: see below);
 //   backward pass: where sample k is violated, sigma_{k-1} = the largest value below its
 //                  current one that meets it given sigma_k (final by then).
 // After the backward pass every sample holds: when sample k is processed sigma_k is final, and
@@ -37,18 +38,33 @@ bool sampleOk(const Eigen::VectorXd* d_prev, double s_prev, const Eigen::VectorX
   return true;
 }
 
-// A large feasible s in (0, hi]: hi itself if feasible; else the first feasible of `hint` (the
-// neighbour's speed, feasible on a straight path) and hi / 2^i, refined by bisection towards the
-// infeasible candidate above it. ok(s) holds as s -> 0, but the feasible set need not be an
-// interval (a slow neighbour allows a jump), so the search keeps a feasible lower end.
+// A large feasible s in (0, hi]: hi itself if feasible; else the largest feasible of `hint` (the
+// neighbour's speed, feasible on a straight path) and a grid of kGrid values below hi (then
+// hi / 2^i below the grid), refined by bisection towards the infeasible candidate above it.
+// ok(s) holds as s -> 0, but the feasible set need not be an interval: at a corner between pieces
+// of different directions it is (0, x1] and a band [x2, x3] around the speed that keeps the
+// velocity change small, and a search that only halved from hi fell into (0, x1] (the robot
+// nearly stopped at gentle corners of smoothed paths). The search keeps a feasible lower end.
+constexpr int kGrid = 64;
+
 template <class Ok>
 double largestFeasible(double hi, double hint, Ok ok) {
   if (ok(hi)) return hi;
   double upper = hi, lo = 0.0;
-  if (hint > 0.0 && hint < hi && ok(hint)) {
+  for (int i = 1; i < kGrid; ++i) {
+    const double c = hi * (kGrid - i) / kGrid;
+    if (ok(c)) {
+      lo = c;
+      break;
+    }
+    upper = c;
+  }
+  if (hint > lo && hint < hi && ok(hint)) {
     lo = hint;
-  } else {
-    for (double c = 0.5 * hi; c > hi * 1e-12; c *= 0.5) {
+    upper = std::min(hi, hi * (std::floor(hint / hi * kGrid) + 1) / kGrid);  // the grid value above it failed
+  }
+  if (lo == 0.0) {
+    for (double c = hi / kGrid; c > hi * 1e-12; c *= 0.5) {
       if (ok(c)) {
         lo = c;
         break;
@@ -109,15 +125,40 @@ Trajectory timeParameterize(const Path& path, const TimingLimits& limits, double
       if (d[k][j] != 0.0) c = std::min(c, v_max[j] / std::abs(d[k][j]));
     cap[k] = c;
   }
-  // Forward.
+  // Corners: passing sample k at the same speed u on both sides (s_{k-1} = u / l_{k-1}, s_k = u /
+  // l_k, l the pieces' lengths) changes dof j's velocity by u |e_kj - e_{k-1,j}| (e: unit
+  // directions) over the averaged step (l_{k-1} + l_k) / (2 u), which meets the limit up to
+  // u_k^2 = min_j a_j (l_{k-1} + l_k) / (2 |e_kj - e_{k-1,j}|). Both pieces are capped at it.
+  // Without the cap the forward pass reaches a corner too fast; the only speeds after it that
+  // meet the sample are then tiny (a long, slow piece makes the averaged step long), and the
+  // robot crawled through one piece after every gentle corner of a smoothed path.
+  std::vector<double> len(K);
+  for (std::size_t k = 0; k < K; ++k) len[k] = d[k].norm();
+  for (std::size_t k = 1; k < K; ++k) {
+    const Eigen::VectorXd turn = d[k] / len[k] - d[k - 1] / len[k - 1];
+    double u2 = std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (std::abs(turn[j]) > 1e-12) u2 = std::min(u2, a_max[j] * (len[k - 1] + len[k]) / (2 * std::abs(turn[j])));
+    const double u = std::sqrt(u2);
+    cap[k - 1] = std::min(cap[k - 1], u / len[k - 1]);
+    cap[k] = std::min(cap[k], u / len[k]);
+  }
+  // Forward; the hint keeps the previous piece's speed (length per second). Where even that is
+  // above the cap (the next piece is slower, e.g. another dof's velocity limit), the only
+  // feasible values may be tiny; the cap is taken instead and the backward pass makes the sample
+  // hold by slowing the piece before it (to the same speed at most: feasible below the corner's
+  // cap), instead of crawling through this one.
   s[0] = largestFeasible(cap[0], 0.0, [&](double x) { return sampleOk(nullptr, 0.0, &d[0], x, a_max); });
-  for (std::size_t k = 1; k < K; ++k)
-    s[k] = largestFeasible(cap[k], s[k - 1],
-                           [&](double x) { return sampleOk(&d[k - 1], s[k - 1], &d[k], x, a_max); });
+  for (std::size_t k = 1; k < K; ++k) {
+    const double same = s[k - 1] * len[k - 1] / len[k];
+    s[k] = std::max(largestFeasible(cap[k], same, [&](double x) { return sampleOk(&d[k - 1], s[k - 1], &d[k], x, a_max); }),
+                    std::min(cap[k], same));
+  }
   // Backward: the end, then every inner sample.
   s[K - 1] = largestFeasible(s[K - 1], 0.0, [&](double x) { return sampleOk(&d[K - 1], x, nullptr, 0.0, a_max); });
   for (std::size_t k = K - 1; k >= 1; --k)
-    s[k - 1] = largestFeasible(s[k - 1], s[k], [&](double x) { return sampleOk(&d[k - 1], x, &d[k], s[k], a_max); });
+    s[k - 1] = largestFeasible(s[k - 1], s[k] * len[k] / len[k - 1],
+                               [&](double x) { return sampleOk(&d[k - 1], x, &d[k], s[k], a_max); });
   // The start sample only involves s[0], which the backward pass only lowered: still met.
 
   out.t_s.reserve(K + 1);

@@ -786,6 +786,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     throw GeometryError(
         "smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3, max_iterations >= 0, "
         "progress_iterations >= 0, progress_tolerance >= 0)");
+  if (o.trust_region.size() != 0 && (o.trust_region.size() != n || !(o.trust_region.array() >= 0).all()))
+    throw GeometryError("smoothPath: trust_region must be empty or have one non-negative entry per dof");
   const Eigen::VectorXd W = weightsFor(o, n);
   const Eigen::VectorXd replay_step =
       o.replay_step.size() == n ? o.replay_step : Eigen::VectorXd(Eigen::VectorXd::Constant(n, 0.005));

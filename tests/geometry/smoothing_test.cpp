@@ -420,6 +420,11 @@ TEST(Smoothing, BadInputIsAnError) {
   SmoothingOptions o = planarOptions();
   o.progress_tolerance = -0.1;
   EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, o), GeometryError);
+  SmoothingOptions t = planarOptions();
+  t.trust_region = Eigen::Vector2d(0.1, 0.1);  // 3 dofs
+  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, t), GeometryError);
+  t.trust_region = Eigen::Vector3d(0.1, -0.1, 0.1);
+  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, t), GeometryError);
 }
 
 // segmentMotionBound is at least how far any point of a moving body travels along a straight
@@ -553,6 +558,32 @@ TEST(TimeParameterization, StraightLineIsNearTimeOptimal) {
   ASSERT_EQ(still.q.size(), 1u);
   EXPECT_EQ(still.duration_s(), 0.0);
   EXPECT_EQ(checkTrajectory(still, limits), "");
+}
+
+// A smooth curve given as a polyline with gentle corners (an arc of radius 1 m, turned every
+// 8 cm, with theta turning along): the robot slows to what the curvature allows and never crawls.
+// The continuous bound: speed at most min(0.5 m/s, sqrt(a R) = 1 m/s) per dof; a quarter circle
+// of 1.57 m takes at least about 1.57 / (0.5 sqrt(2)) = 2.2 s (each of x, y at most 0.5 m/s),
+// plus the ramps at both ends. The search for the next speed used to fall into the tiny
+// speeds that meet a corner only because a long, slow piece averages the time step (2.4x the
+// time on smoothed tidy-up paths).
+TEST(TimeParameterization, GentleCornersAreNotCrawledThrough) {
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.5, 1.0), Eigen::Vector3d(1.0, 1.0, 2.0)};
+  Path arc;
+  for (int k = 0; k <= 20; ++k) {
+    const double phi = M_PI / 2 * k / 20;
+    arc.push_back(xyt(std::sin(phi), 1 - std::cos(phi), phi));
+  }
+  const Trajectory t = timeParameterize(arc, limits);
+  EXPECT_EQ(checkTrajectory(t, limits), "");
+  EXPECT_GT(t.duration_s(), 2.2);
+  EXPECT_LT(t.duration_s(), 3.6);  // 3.33 s; 4.14 s with the crawl
+  // No piece is crawled through: every piece after the first and before the last at least a
+  // fifth of the top speed.
+  for (std::size_t k = 2; k + 3 < t.q.size(); ++k) {
+    const double v = (t.q[k + 1] - t.q[k]).head<2>().norm() / (t.t_s[k + 1] - t.t_s[k]);
+    EXPECT_GT(v, 0.1) << "piece " << k;
+  }
 }
 
 TEST(TimeParameterization, CheckerNamesViolations) {
