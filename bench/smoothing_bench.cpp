@@ -4,7 +4,10 @@
 // closed form: the certified straight line, no Ipopt; shortcut, of them because Ipopt's path was
 // longer than its warm start; kept), and, for motions whose straight line between the ends is
 // collision-free (replayed here at 5 mm / 0.02 rad in the scene of that step), the ratio of the
-// smoothed length to it.
+// smoothed length to it. Each seed is also solved with --no-smooth (the same plan with the
+// planner's paths): the summed timed duration of the motions and the median of their largest
+// jerk, smoothed against not, say whether smoothing made the motions quicker and smoother to
+// execute.
 //
 //   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1] [--why 1]
 //                               [--motions FILE] [--band M] [--progress K] [--progress-tol F]
@@ -180,9 +183,11 @@ int main(int argc, char** argv) {
   }
   std::printf("| problem | solved | motions | smoothed (closed form) / shortcut (Ipopt longer) / kept | median length reduction | median smoothing ms per motion | "
               "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line | "
-              "median Ipopt iterations / ms per motion | median ms per run outside the motions |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "median Ipopt iterations / ms per motion | median ms per run outside the motions | "
+              "timed duration s, smoothed / --no-smooth (sum) | median max jerk, smoothed / --no-smooth |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_reduction, all_share, all_time, all_ratio;
+  double all_duration = 0.0, all_duration_raw = 0.0;
   FILE* motions_out = motions_file.empty() ? nullptr : std::fopen(motions_file.c_str(), "w");
   if (!motions_file.empty() && !motions_out) {
     std::fprintf(stderr, "cannot write %s\n", motions_file.c_str());
@@ -192,7 +197,8 @@ int main(int argc, char** argv) {
     std::fprintf(motions_out, "problem,seed,action,status,ipopt_iterations,ipopt_ms,ms,straight_free,length_before_m,length_after_m,smoothing_s,total_s,message\n");
   for (const std::string& file : files) {
     const Problem problem = loadProblem(file);
-    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms;
+    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms, jerk, jerk_raw;
+    double duration = 0.0, duration_raw = 0.0;  // timed motions, summed over the seeds solved both ways
     int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0, closed_form = 0, longer = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;
@@ -209,6 +215,19 @@ int main(int argc, char** argv) {
       if (r.status != SolveStatus::PlanFound) continue;
       ++solved;
       const PlanStatistics& s = r.plan.stats;
+      // The same seed without smoothing: the planner's paths, timed the same way (same search,
+      // same plan; only the motions differ).
+      SolverOptions raw_options = o;
+      raw_options.smooth = false;
+      const SolveResult raw = solve(problem, raw_options);
+      if (raw.status == SolveStatus::PlanFound && raw.plan.stats.motions.size() == s.motions.size()) {
+        for (std::size_t k = 0; k < s.motions.size(); ++k) {
+          duration += s.motions[k].duration_s;
+          duration_raw += raw.plan.stats.motions[k].duration_s;
+          jerk.push_back(s.motions[k].max_jerk);
+          jerk_raw.push_back(raw.plan.stats.motions[k].max_jerk);
+        }
+      }
       share.push_back(s.smoothing_time_s / s.total_time_s);
       double motions_s = 0.0;  // smoothing and timing of the motions themselves
       for (const MotionSmoothing& m : s.motions) motions_s += m.time_s;
@@ -244,19 +263,21 @@ int main(int argc, char** argv) {
       }
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f |\n", name.c_str(),
+    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f | %.1f / %.1f | %.0f / %.0f |\n", name.c_str(),
                 solved, seeds, motions, smoothed, closed_form, shortcut, longer, kept, 100 * median(reduction), median(ms), 100 * median(share),
                 median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()),
-                median(iterations), median(ipopt_ms), median(outside_ms));
+                median(iterations), median(ipopt_ms), median(outside_ms), duration, duration_raw, median(jerk), median(jerk_raw));
+    all_duration += duration;
+    all_duration_raw += duration_raw;
     std::fflush(stdout);
     all_reduction.insert(all_reduction.end(), reduction.begin(), reduction.end());
     all_share.insert(all_share.end(), share.begin(), share.end());
     all_time.insert(all_time.end(), ms.begin(), ms.end());
     all_ratio.insert(all_ratio.end(), ratio.begin(), ratio.end());
   }
-  std::printf("| all | | %zu | | %.1f %% | %.1f | %.1f %% | | %zu | %.3f / %.3f |\n", all_time.size(), 100 * median(all_reduction),
-              median(all_time), 100 * median(all_share), all_ratio.size(), median(all_ratio),
-              all_ratio.empty() ? 0.0 : *std::max_element(all_ratio.begin(), all_ratio.end()));
+  std::printf("| all | | %zu | | %.1f %% | %.1f | %.1f %% | | %zu | %.3f / %.3f | | | %.1f / %.1f | |\n", all_time.size(),
+              100 * median(all_reduction), median(all_time), 100 * median(all_share), all_ratio.size(), median(all_ratio),
+              all_ratio.empty() ? 0.0 : *std::max_element(all_ratio.begin(), all_ratio.end()), all_duration, all_duration_raw);
   if (motions_out) std::fclose(motions_out);
   if (panda > 0) {
     std::printf("\n| robot | paths | smoothed / shortcut / kept | median length reduction | median smoothing ms per path | | | straight-free paths | median / max length ratio to the straight line |\n");
