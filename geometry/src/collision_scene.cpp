@@ -1092,10 +1092,23 @@ bool CollisionScene::inCollision() const { return !findCollisions(1).empty(); }
 std::vector<CollisionPair> CollisionScene::findCollisions(BodyId body) const {
   const Body& b = impl_->body(body);
   if (!b.enabled) return {};
-  Impl::CollideData data{impl_.get(), std::numeric_limits<size_t>::max(), {}};
-  impl_->refit();
-  for (const auto& o : b.objects) impl_->manager->collide(o.get(), &data, &Impl::collideCallback);
-  return Impl::toPairs(data.found);
+  // One body against every other directly (their AABBs first, then the narrow phase), not
+  // through the broad phase: that needs the tree refitted after every move, which was the largest
+  // part of a replay (SceneClearance::collisionFree at every 5 mm of a path asks this for each
+  // moving body), and a scan of a few hundred AABBs costs less. Ascending `other`: sorted pairs.
+  std::vector<CollisionPair> out;
+  for (BodyId other = 0; other < numBodies(); ++other) {
+    const Body& o = impl_->bodies[other];
+    if (other == body || !o.enabled || impl_->isAllowed(body, other)) continue;
+    bool hit = false;
+    for (const auto& oa : b.objects) {
+      for (const auto& ob : o.objects)
+        if ((hit = collides(oa.get(), ob.get()))) break;
+      if (hit) break;
+    }
+    if (hit) out.push_back({std::min(body, other), std::max(body, other)});
+  }
+  return out;
 }
 
 bool CollisionScene::inCollision(BodyId a, BodyId b) const {
