@@ -2,9 +2,9 @@
 //
 // Straight-free: the plan is replayed on the problem's collision scene (objects where the plan
 // has them at each step, every robot at the configuration it has reached, held objects with
-// their hand), as smoothAndTimePlan (solver/src/smooth_plan.cpp) replays it. A motion's smoothed
-// part is the joint path between the straight tool moves at its ends, found in the final path
-// with the solver's tolerances (smoothing keeps those moves unchanged); its straight joint-space
+// their hand: PlanReplay, as smoothAndTimePlan replays it). A motion's smoothed part is the joint
+// path between the straight tool moves at its ends (straightToolSegments, which smoothing keeps
+// unchanged); its straight joint-space
 // line is replayed at the validator's 0.02 rad with SceneClearance, the carried object attached
 // to the hand.
 #include "smoothing_panda.h"
@@ -20,14 +20,12 @@
 #include "weave/geometry/joint_motion.h"
 #include "weave/geometry/trajectory.h"
 #include "weave/problem/problem_scene.h"
+#include "weave/solver/plan_replay.h"
 #include "weave/solver/solver.h"
 
 namespace weave::bench {
 namespace {
 
-// As in smooth_plan.cpp: IK holds the tool's orientation to 1e-3 rad and its position to 0.1 mm.
-constexpr double kLineOrientation_rad = 5e-3;
-constexpr double kLineOffset_m = 5e-4;
 constexpr double kReplayStep_rad = 0.02;  // ValidationOptions::step_rad
 // Motions whose smoothed part's ends are closer than this (joint space) get no ratio, as the
 // tidy-up rows skip straight lines under 5 cm.
@@ -40,32 +38,6 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-bool isArm(const Robot& robot) { return !robot.model->footprint().has_value(); }
-
-// The number of segments at the start of `path` that are a straight move of `link` with its
-// orientation fixed (0 if none; a line needs two segments). The rule of smooth_plan.cpp.
-int straightToolSegments(const geometry::RobotModel& m, int link, const geometry::Path& path) {
-  if (path.size() < 3) return 0;
-  const Isometry3d X0 = m.forwardKinematics(path[0])[link];
-  const Isometry3d X1 = m.forwardKinematics(path[1])[link];
-  const Vector3d d1 = X1.translation() - X0.translation();
-  if (d1.norm() < 1e-4) return 0;
-  const Vector3d u = d1.normalized();
-  const Eigen::Quaterniond r0(X0.linear());
-  double along = 0.0;
-  int last = 0;
-  for (std::size_t k = 1; k < path.size(); ++k) {
-    const Isometry3d X = m.forwardKinematics(path[k])[link];
-    const Vector3d p = X.translation() - X0.translation();
-    const double s = p.dot(u);
-    if (r0.angularDistance(Eigen::Quaterniond(X.linear())) > kLineOrientation_rad) break;
-    if ((p - s * u).norm() > kLineOffset_m || s < along - kLineOffset_m) break;
-    along = s;
-    last = static_cast<int>(k);
-  }
-  return last >= 2 ? last : 0;
-}
-
 struct StraightCheck {
   bool checked = false;  // an arm motion with a smoothed part, in a plan this replay handles
   bool free = false;     // the straight line between that part's ends replays collision-free
@@ -73,55 +45,29 @@ struct StraightCheck {
   double smoothed_rad = 0.0;  // the length of the smoothed part in the plan
 };
 
-// Per action index (transits and transfers of arms only). Plans with symbolic actions (whose
-// conditional obstacles this replay does not model) get no entries.
+// Per action index (transits and transfers of arms only).
 std::map<int, StraightCheck> straightChecks(const Problem& problem, const Plan& plan) {
   std::map<int, StraightCheck> out;
-  if (std::any_of(plan.actions.begin(), plan.actions.end(), [](const PlanAction& a) { return a.type == ActionType::Symbolic; }))
-    return out;
   ProblemScene ps = buildScene(problem);
-  std::vector<Eigen::VectorXd> q;
-  std::vector<int> held;
-  std::vector<Isometry3d> X_HO;  // held object in the hand (arms) or base (planar) frame
-  std::vector<Isometry3d> X_WO;
-  for (std::size_t r = 0; r < problem.robots.size(); ++r) {
-    if (isArm(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);
-    q.push_back(problem.robots[r].q_start);
-    held.push_back(-1);
-    X_HO.push_back(Isometry3d::Identity());
-  }
-  for (const Object& o : problem.objects) X_WO.push_back(o.X_WO_initial);
-  auto holdingFrame = [&](int r) {
-    const Robot& robot = problem.robots[r];
-    if (isArm(robot)) return robot.model->forwardKinematics(q[r])[geometry::handLinkOf(*robot.model)];
-    return geometry::poseFromPlanar(q[r][0], q[r][1], q[r][2]);
-  };
-  auto pose = [&]() {
-    for (std::size_t r = 0; r < q.size(); ++r) ps.scene.setRobotConfiguration(ps.robots[r], q[r]);
-    std::vector<Isometry3d> X = X_WO;
-    for (std::size_t r = 0; r < held.size(); ++r)
-      if (held[r] >= 0) X[held[r]] = holdingFrame(static_cast<int>(r)) * X_HO[r];
-    for (std::size_t k = 0; k < X.size(); ++k) ps.scene.setBodyPose(ps.object_bodies[k], X[k]);
-  };
-
+  for (std::size_t r = 0; r < problem.robots.size(); ++r)
+    if (isArmRobot(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);
+  PlanReplay replay(problem);
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     const PlanAction& a = plan.actions[i];
     const int r = problem.robotIndex(a.robot);
     const int o = a.object.empty() ? -1 : problem.objectIndex(a.object);
-    if (r < 0) continue;
-    const Robot& robot = problem.robots[r];
-    const bool arm = isArm(robot);
     const bool motion = a.type == ActionType::Transit || a.type == ActionType::Transfer;
-    if (motion && arm && a.joint_path.size() >= 2 && a.joint_path.front().size() == q[r].size()) {
+    if (r >= 0 && motion && isArmRobot(problem.robots[r]) && a.joint_path.size() >= 2 &&
+        a.joint_path.front().size() == replay.q[r].size()) {
       const geometry::Path& full = a.joint_path;
-      const geometry::RobotModel& model = *robot.model;
+      const geometry::RobotModel& model = *problem.robots[r].model;
       const int hand = geometry::handLinkOf(model);
       const int head = straightToolSegments(model, hand, full);
       const int tail = straightToolSegments(model, hand, geometry::Path(full.rbegin(), full.rend()));
       const int last = static_cast<int>(full.size()) - 1 - tail;
       if (last > head) {
         const geometry::Path middle(full.begin() + head, full.begin() + last + 1);
-        pose();
+        replay.pose(problem, ps);
         geometry::CollisionScene& scene = ps.scene;
         const geometry::RobotId id = ps.robots[r];
         std::vector<std::pair<geometry::BodyId, int>> attached;
@@ -146,39 +92,7 @@ std::map<int, StraightCheck> straightChecks(const Problem& problem, const Plan& 
         out[static_cast<int>(i)] = c;
       }
     }
-    // The action's effect, as smooth_plan.cpp's Replay::apply.
-    switch (a.type) {
-      case ActionType::Transit:
-      case ActionType::Transfer:
-        if (arm && !a.joint_path.empty() && a.joint_path.back().size() == q[r].size()) q[r] = a.joint_path.back();
-        if (!arm && !a.path.empty() && q[r].size() >= 3) q[r].head<3>() = a.path.back();
-        break;
-      case ActionType::Pick:
-        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
-        if (o >= 0) {
-          held[r] = o;
-          X_HO[r] = a.X_BO;
-        }
-        break;
-      case ActionType::Place:
-        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
-        if (o >= 0) X_WO[o] = a.X_WO;
-        if (held[r] == o) held[r] = -1;
-        break;
-      case ActionType::Push:
-        if (o >= 0) X_WO[o] = a.X_WO_to;
-        break;
-      case ActionType::Handover:
-        for (int& h : held)
-          if (h == o) h = -1;
-        if (o >= 0) {
-          X_WO[o] = a.X_WO;
-          held[r] = o;
-          X_HO[r] = a.X_BO;
-        }
-        break;
-      default: break;
-    }
+    replay.apply(problem, a);
   }
   return out;
 }

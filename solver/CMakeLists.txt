@@ -12,6 +12,7 @@ weave_add_library(weave_solver
     src/schedule.cpp
     src/svg.cpp
     src/smooth_plan.cpp
+    src/plan_replay.cpp
     src/arm_oracle.cpp
   PUBLIC_DEPS weave_encoder weave_placement_graph weave_problem
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

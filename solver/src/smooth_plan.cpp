@@ -25,6 +25,7 @@
 #include "weave/geometry/joint_motion.h"
 #include "weave/geometry/planar_motion.h"
 #include "weave/problem/problem_scene.h"
+#include "weave/solver/plan_replay.h"
 #include "weave/solver/solver.h"
 #include "weave/solver/symbolic_binding.h"
 
@@ -33,10 +34,6 @@ namespace {
 
 using geometry::Clock;
 
-// Tolerances of the straight tool moves' detection: IK holds the orientation to 1e-3 rad and the
-// position to 0.1 mm (joint_motion.h, CartesianOptions).
-constexpr double kLineOrientation_rad = 5e-3;
-constexpr double kLineOffset_m = 5e-4;
 constexpr double kArmReplayStep_rad = 0.02;  // ValidationOptions::step_rad
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -54,35 +51,9 @@ std::vector<Eigen::Vector3d> fromPath(const geometry::Path& path) {
 }
 
 
-// A URDF robot (fixed or on a planar base): its motions are joint paths over the full q.
-bool isArm(const Robot& robot) { return !robot.model->footprint().has_value(); }
 
 // The link an arm holds objects with, as the validator finds it.
 int handLink(const geometry::RobotModel& m) { return geometry::handLinkOf(m); }
-
-// The number of segments at the start of `path` that are a straight move of link `link` with its
-// orientation fixed (0 when the path does not start with one; a line needs two segments).
-int straightToolSegments(const geometry::RobotModel& m, int link, const std::vector<Eigen::VectorXd>& path) {
-  if (path.size() < 3) return 0;
-  const Isometry3d X0 = m.forwardKinematics(path[0])[link];
-  const Isometry3d X1 = m.forwardKinematics(path[1])[link];
-  const Vector3d d1 = X1.translation() - X0.translation();
-  if (d1.norm() < 1e-4) return 0;
-  const Vector3d u = d1.normalized();
-  const Eigen::Quaterniond r0(X0.linear());
-  double along = 0.0;
-  int last = 0;
-  for (std::size_t k = 1; k < path.size(); ++k) {
-    const Isometry3d X = m.forwardKinematics(path[k])[link];
-    const Vector3d p = X.translation() - X0.translation();
-    const double s = p.dot(u);
-    if (r0.angularDistance(Eigen::Quaterniond(X.linear())) > kLineOrientation_rad) break;
-    if ((p - s * u).norm() > kLineOffset_m || s < along - kLineOffset_m) break;
-    along = s;
-    last = static_cast<int>(k);
-  }
-  return last >= 2 ? last : 0;
-}
 
 geometry::TimingLimits limitsOf(const Robot& robot, bool planar3) {
   if (planar3) return {robot.velocityLimits().head<3>(), robot.accelerationLimits().head<3>()};
@@ -91,7 +62,7 @@ geometry::TimingLimits limitsOf(const Robot& robot, bool planar3) {
 
 // Times action a along its path; fills the timing part of its statistics.
 void timeAction(const Robot& robot, PlanAction& a, MotionSmoothing& m) {
-  if (isArm(robot)) {
+  if (isArmRobot(robot)) {
     a.trajectory = geometry::timeParameterize(a.joint_path, limitsOf(robot, false));
   } else {
     // Unwrapped: theta moves along the shorter arc between waypoints, as the validator replays it.
@@ -103,99 +74,9 @@ void timeAction(const Robot& robot, PlanAction& a, MotionSmoothing& m) {
 }
 
 double motionLength(const Robot& robot, const PlanAction& a) {
-  if (!isArm(robot)) return geometry::pathLength(a.path);
+  if (!isArmRobot(robot)) return geometry::pathLength(a.path);
   return a.joint_path.empty() ? 0.0 : geometry::pathLength(a.joint_path, Eigen::VectorXd::Ones(a.joint_path[0].size()));
 }
-
-// Where every robot is and what it holds, replaying the plan's actions in order.
-struct Replay {
-  std::vector<Eigen::VectorXd> q;  // per robot, full configuration
-  std::vector<int> held;           // per robot: object index, or -1
-  std::vector<Isometry3d> X_HO;    // per robot: held object in the holding frame (base or hand link)
-  std::vector<Isometry3d> X_WO;    // per object, while no robot holds it
-  // Facts of the PDDL binding, for obstacles that exist only while a fact is false (the door).
-  SymbolicBinding binding;
-  std::vector<bool> fluents;
-
-  explicit Replay(const Problem& p) {
-    try {
-      binding = bindSymbolic(p);
-    } catch (const ProblemError&) {
-      // solve() bound it already; a failure here leaves every obstacle present, the validator names it
-    }
-    for (const auto& f : binding.layer.fluents) fluents.push_back(f.initial);
-    for (const Robot& r : p.robots) {
-      q.push_back(r.q_start);
-      held.push_back(-1);
-      X_HO.push_back(Isometry3d::Identity());
-    }
-    for (const Object& o : p.objects) X_WO.push_back(o.X_WO_initial);
-  }
-
-  Isometry3d holdingFrame(const Problem& p, int r) const {
-    const Robot& robot = p.robots[r];
-    if (isArm(robot)) return robot.model->forwardKinematics(q[r])[handLink(*robot.model)];
-    return geometry::poseFromPlanar(q[r][0], q[r][1], q[r][2]);
-  }
-
-  // The effect of action a (its motion ends where its path does).
-  void apply(const Problem& p, const PlanAction& a) {
-    const int r = p.robotIndex(a.robot);
-    const int o = a.object.empty() ? -1 : p.objectIndex(a.object);
-    if (a.type == ActionType::Symbolic) {  // deletes, then adds, as the validator replays it
-      if (const placement_graph::BoundSymbolicAction* b = binding.findAction(a.symbolic)) {
-        b->action.applyTo(fluents);
-      }
-      return;
-    }
-    if (r < 0) return;
-    const bool arm = isArm(p.robots[r]);
-    switch (a.type) {
-      case ActionType::Transit:
-      case ActionType::Transfer:
-        if (arm && !a.joint_path.empty() && a.joint_path.back().size() == q[r].size()) q[r] = a.joint_path.back();
-        if (!arm && !a.path.empty() && q[r].size() >= 3) q[r].head<3>() = a.path.back();
-        break;
-      case ActionType::Pick:
-        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
-        if (o >= 0) {
-          held[r] = o;
-          X_HO[r] = a.X_BO;
-        }
-        break;
-      case ActionType::Place:
-        if (arm && a.joint_path.size() == 1 && a.joint_path[0].size() == q[r].size()) q[r] = a.joint_path[0];
-        if (o >= 0) X_WO[o] = a.X_WO;
-        if (held[r] == o) held[r] = -1;
-        break;
-      case ActionType::Push:
-        if (o >= 0) X_WO[o] = a.X_WO_to;
-        break;
-      case ActionType::Handover:
-        for (std::size_t g = 0; g < held.size(); ++g)
-          if (held[g] == o) held[g] = -1;
-        if (o >= 0) {
-          X_WO[o] = a.X_WO;
-          held[r] = o;
-          X_HO[r] = a.X_BO;
-        }
-        break;
-      default: break;
-    }
-  }
-
-  // Puts every robot at its configuration and every object where it is (held ones with their
-  // holder) in the scene.
-  void pose(const Problem& p, ProblemScene& ps) const {
-    for (std::size_t r = 0; r < q.size(); ++r) ps.scene.setRobotConfiguration(ps.robots[r], q[r]);
-    std::vector<Isometry3d> X = X_WO;
-    for (std::size_t r = 0; r < held.size(); ++r)
-      if (held[r] >= 0) X[held[r]] = holdingFrame(p, static_cast<int>(r)) * X_HO[r];
-    for (std::size_t k = 0; k < X.size(); ++k) ps.scene.setBodyPose(ps.object_bodies[k], X[k]);
-    for (const placement_graph::ConditionalObstacle& c : binding.layer.obstacles)
-      ps.scene.setEnabled(ps.obstacle_bodies[c.obstacle], c.presentIn(fluents));
-  }
-};
 
 // Arms: the path resampled every kArmResample_rad (largest joint change), then shortcut greedily:
 // from each point, on to a far following point such that the straight joint-space motion to it
@@ -254,11 +135,11 @@ struct Smoothed {
 
 // Smooths the motion of robot r (planar: a.path, arm: a.joint_path) in the scene as `replay`
 // has it before the motion. Returns nothing when the motion is not smoothed (the reason in m).
-std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, const Replay& replay, int r, int o,
+std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, const PlanReplay& replay, int r, int o,
                                      const PlanAction& a, const SolverOptions& options, MotionSmoothing& m,
                                      Clock::time_point deadline) {
   const Robot& robot = problem.robots[r];
-  const bool arm = isArm(robot);
+  const bool arm = isArmRobot(robot);
   const geometry::RobotId robot_id = ps.robots[r];
   geometry::CollisionScene& scene = ps.scene;
   replay.pose(problem, ps);
@@ -367,8 +248,8 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
 
   ProblemScene ps = buildScene(problem);
   for (std::size_t r = 0; r < problem.robots.size(); ++r)
-    if (isArm(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
-  Replay replay(problem);
+    if (isArmRobot(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
+  PlanReplay replay(problem);
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     PlanAction& a = plan.actions[i];
     const int r = problem.robotIndex(a.robot);
@@ -378,7 +259,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
       continue;
     }
     const Robot& robot = problem.robots[r];
-    const bool arm = isArm(robot);
+    const bool arm = isArmRobot(robot);
     if (arm ? a.joint_path.empty() : a.path.empty()) continue;  // the validator names it
     const int o = a.type == ActionType::Transit ? -1 : problem.objectIndex(a.object);
     MotionSmoothing m;
