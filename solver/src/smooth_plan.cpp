@@ -50,8 +50,6 @@ std::vector<Eigen::Vector3d> fromPath(const geometry::Path& path) {
   return out;
 }
 
-
-
 // The link an arm holds objects with, as the validator finds it.
 int handLink(const geometry::RobotModel& m) { return geometry::handLinkOf(m); }
 
