@@ -48,12 +48,7 @@ namespace {
 
 using namespace weave;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using weave::bench::median;
 
 // For each transit and transfer of the plan (in order): is the straight motion between its ends
 // collision-free with the objects where the plan has them (and the carried one attached)?
@@ -197,9 +192,10 @@ int main(int argc, char** argv) {
     std::fprintf(motions_out, "problem,seed,action,status,ipopt_iterations,ipopt_ms,ms,straight_free,length_before_m,length_after_m,smoothing_s,total_s,message\n");
   for (const std::string& file : files) {
     const Problem problem = loadProblem(file);
-    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms, jerk, jerk_raw;
+    weave::bench::SmoothingTally t;
+    std::vector<double> ratio, jerk, jerk_raw;
     double duration = 0.0, duration_raw = 0.0;  // timed motions, summed over the seeds solved both ways
-    int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, straight = 0, closed_form = 0, longer = 0;
+    int solved = 0, straight = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;
       o.seed = static_cast<std::uint32_t>(seed);
@@ -228,21 +224,10 @@ int main(int argc, char** argv) {
           jerk_raw.push_back(raw.plan.stats.motions[k].max_jerk);
         }
       }
-      share.push_back(s.smoothing_time_s / s.total_time_s);
-      double motions_s = 0.0;  // smoothing and timing of the motions themselves
-      for (const MotionSmoothing& m : s.motions) motions_s += m.time_s;
-      outside_ms.push_back(1000 * (s.smoothing_time_s - motions_s));
-      total.push_back(s.total_time_s);
+      t.addRun(s);
       const std::vector<bool> free = straightFree(problem, r.plan);
       for (std::size_t k = 0; k < s.motions.size(); ++k) {
         const MotionSmoothing& m = s.motions[k];
-        ++motions;
-        smoothed += m.status == "smoothed";
-        shortcut += m.status == "shortcut";
-        kept += m.status == "original";
-        closed_form += m.message.rfind("closed form", 0) == 0;
-        longer += m.message.find("longer than its warm start") != std::string::npos;
-        ms.push_back(1000 * m.time_s);
         if (why && m.status != "smoothed")
           std::fprintf(stderr, "%s seed %d action %d: %s after %d Ipopt iterations, %.1f ms: %s\n", file.c_str(), seed,
                        m.action, m.status.c_str(), m.ipopt_iterations, 1000 * m.time_s, m.message.c_str());
@@ -251,9 +236,6 @@ int main(int argc, char** argv) {
                        file.substr(file.find_last_of('/') + 1).c_str(), seed, m.action, m.status.c_str(),
                        m.ipopt_iterations, 1000 * m.ipopt_time_s, 1000 * m.time_s, k < free.size() && free[k] ? 1 : 0,
                        m.length_before_m, m.length_after_m, s.smoothing_time_s, s.total_time_s, m.message.c_str());
-        iterations.push_back(m.ipopt_iterations);
-        ipopt_ms.push_back(1000 * m.ipopt_time_s);
-        if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
         const PlanAction& a = r.plan.actions[m.action];
         const double line = (a.path.back().head<2>() - a.path.front().head<2>()).norm();
         if (k < free.size() && free[k] && line > 0.05) {
@@ -264,15 +246,16 @@ int main(int argc, char** argv) {
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
     std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f | %.1f / %.1f | %.0f / %.0f |\n", name.c_str(),
-                solved, seeds, motions, smoothed, closed_form, shortcut, longer, kept, 100 * median(reduction), median(ms), 100 * median(share),
-                median(total), straight, median(ratio), ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()),
-                median(iterations), median(ipopt_ms), median(outside_ms), duration, duration_raw, median(jerk), median(jerk_raw));
+                solved, seeds, t.motions, t.smoothed, t.closed_form, t.shortcut, t.longer, t.kept, 100 * median(t.reduction),
+                median(t.ms), 100 * median(t.share), median(t.total), straight, median(ratio),
+                ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), median(t.iterations), median(t.ipopt_ms),
+                median(t.outside_ms), duration, duration_raw, median(jerk), median(jerk_raw));
     all_duration += duration;
     all_duration_raw += duration_raw;
     std::fflush(stdout);
-    all_reduction.insert(all_reduction.end(), reduction.begin(), reduction.end());
-    all_share.insert(all_share.end(), share.begin(), share.end());
-    all_time.insert(all_time.end(), ms.begin(), ms.end());
+    all_reduction.insert(all_reduction.end(), t.reduction.begin(), t.reduction.end());
+    all_share.insert(all_share.end(), t.share.begin(), t.share.end());
+    all_time.insert(all_time.end(), t.ms.begin(), t.ms.end());
     all_ratio.insert(all_ratio.end(), ratio.begin(), ratio.end());
   }
   std::printf("| all | | %zu | | %.1f %% | %.1f | %.1f %% | | %zu | %.3f / %.3f | | | %.1f / %.1f | |\n", all_time.size(),

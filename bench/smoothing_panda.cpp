@@ -31,13 +31,6 @@ constexpr double kReplayStep_rad = 0.02;  // ValidationOptions::step_rad
 // tidy-up rows skip straight lines under 5 cm.
 constexpr double kMinLine_rad = 0.05;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 struct StraightCheck {
   bool checked = false;  // an arm motion with a smoothed part, in a plan this replay handles
   bool free = false;     // the straight line between that part's ends replays collision-free
@@ -108,6 +101,33 @@ std::string resolve(const std::string& name) {
 
 }  // namespace
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void SmoothingTally::addRun(const PlanStatistics& s) {
+  share.push_back(s.smoothing_time_s / s.total_time_s);
+  total.push_back(s.total_time_s);
+  double motions_s = 0.0;  // smoothing and timing of the motions themselves
+  for (const MotionSmoothing& m : s.motions) {
+    motions_s += m.time_s;
+    ++motions;
+    smoothed += m.status == "smoothed";
+    shortcut += m.status == "shortcut";
+    kept += m.status == "original";
+    closed_form += m.message.rfind("closed form", 0) == 0;
+    longer += m.message.find("longer than its warm start") != std::string::npos;
+    ms.push_back(1000 * m.time_s);
+    iterations.push_back(m.ipopt_iterations);
+    ipopt_ms.push_back(1000 * m.ipopt_time_s);
+    if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
+  }
+  outside_ms.push_back(1000 * (s.smoothing_time_s - motions_s));
+}
+
 std::vector<std::string> defaultPandaExamples() {
   return {"sussman", "three_blocks", "blocks4", "hanoi4", "mixed_heights_tower"};
 }
@@ -130,8 +150,9 @@ int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double
       std::printf("| %s | 0/%d | | | | | | | | | | |\n", label.c_str(), seeds);
       continue;
     }
-    std::vector<double> reduction, ms, share, total, ratio, iterations, ipopt_ms, outside_ms;
-    int solved = 0, motions = 0, smoothed = 0, shortcut = 0, kept = 0, closed_form = 0, longer = 0, checked = 0, straight = 0;
+    SmoothingTally t;
+    std::vector<double> ratio;
+    int solved = 0, checked = 0, straight = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       SolverOptions o;  // as `weave solve --seed S --time-limit T` sets them
       o.seed = static_cast<std::uint32_t>(seed);
@@ -155,23 +176,9 @@ int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double
         continue;
       }
       ++solved;
-      share.push_back(s.smoothing_time_s / s.total_time_s);
-      total.push_back(s.total_time_s);
-      double motions_s = 0.0;
-      for (const MotionSmoothing& m : s.motions) motions_s += m.time_s;
-      outside_ms.push_back(1000 * (s.smoothing_time_s - motions_s));
+      t.addRun(s);
       const std::map<int, StraightCheck> lines = straightChecks(problem, r.plan);
       for (const MotionSmoothing& m : s.motions) {
-        ++motions;
-        smoothed += m.status == "smoothed";
-        shortcut += m.status == "shortcut";
-        kept += m.status == "original";
-        closed_form += m.message.rfind("closed form", 0) == 0;
-        longer += m.message.find("longer than its warm start") != std::string::npos;
-        ms.push_back(1000 * m.time_s);
-        iterations.push_back(m.ipopt_iterations);
-        ipopt_ms.push_back(1000 * m.ipopt_time_s);
-        if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
         const auto c = lines.find(m.action);
         if (c == lines.end()) continue;
         ++checked;
@@ -184,10 +191,10 @@ int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double
                    s.motions.size());
     }
     std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d (%d) | %.3f / %.3f | %.0f / %.1f | %.1f |\n",
-                label.c_str(), solved, seeds, motions, smoothed, closed_form, shortcut, longer, kept, 100 * median(reduction), median(ms),
-                100 * median(share), median(total), straight, checked, median(ratio),
-                ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), median(iterations), median(ipopt_ms),
-                median(outside_ms));
+                label.c_str(), solved, seeds, t.motions, t.smoothed, t.closed_form, t.shortcut, t.longer, t.kept,
+                100 * median(t.reduction), median(t.ms), 100 * median(t.share), median(t.total), straight, checked, median(ratio),
+                ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), median(t.iterations), median(t.ipopt_ms),
+                median(t.outside_ms));
     std::fflush(stdout);
   }
   for (const std::string& f : failures) std::printf("failed: %s\n", f.c_str());

@@ -261,6 +261,24 @@ Eigen::MatrixXd SceneClearance::pointJacobian(const Eigen::VectorXd& q, int link
   return model_.pointJacobian(q, link, p_W).bottomRows<3>();
 }
 
+// d f / dq by central differences of step h, f evaluated with the robot at q +- h per dof; the
+// robot is put back at q.
+template <class F>
+Eigen::RowVectorXd SceneClearance::centralDifferences(const Eigen::VectorXd& q, double h, F f) const {
+  Eigen::RowVectorXd g(q.size());
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    scene_.setRobotConfiguration(robot_, qp);
+    const double fp = f();
+    scene_.setRobotConfiguration(robot_, qm);
+    g[j] = (fp - f()) / (2 * h);
+  }
+  scene_.setRobotConfiguration(robot_, q);
+  return g;
+}
+
 void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const {
   const int n = model_.numDofs();
   scene_.setRobotConfiguration(robot_, q);
@@ -278,19 +296,7 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
       const double gap = floorGap(mv.id);
       if (gap < d[k]) {
         d[k] = gap;
-        if (G) {
-          const double h = 1e-6;
-          for (int j = 0; j < n; ++j) {
-            Eigen::VectorXd qp = q, qm = q;
-            qp[j] += h;
-            qm[j] -= h;
-            scene_.setRobotConfiguration(robot_, qp);
-            const double gp = floorGap(mv.id);
-            scene_.setRobotConfiguration(robot_, qm);
-            (*G)(k, j) = (gp - floorGap(mv.id)) / (2 * h);
-          }
-          scene_.setRobotConfiguration(robot_, q);
-        }
+        if (G) G->row(k) = centralDifferences(q, 1e-6, [&] { return floorGap(mv.id); });
         continue;
       }
     }
@@ -314,18 +320,7 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
       G->row(k) = g;
     } else {
       // Touching: no direction from the witnesses; central differences of this pair's distance.
-      const double h = 1e-5;
-      for (int j = 0; j < n; ++j) {
-        Eigen::VectorXd qp = q, qm = q;
-        qp[j] += h;
-        qm[j] -= h;
-        scene_.setRobotConfiguration(robot_, qp);
-        const double dp = scene_.distance(mv.id, other).distance_m;
-        scene_.setRobotConfiguration(robot_, qm);
-        const double dm = scene_.distance(mv.id, other).distance_m;
-        (*G)(k, j) = (dp - dm) / (2 * h);
-      }
-      scene_.setRobotConfiguration(robot_, q);
+      G->row(k) = centralDifferences(q, 1e-5, [&] { return scene_.distance(mv.id, other).distance_m; });
     }
   }
 }

@@ -157,44 +157,16 @@ std::vector<double> rowMargins(const Eigen::VectorXd& d_start, const Eigen::Vect
   return out;
 }
 
-// The point-speed bounds of the NLP's rows: for a segment a -> b, L = pointSpeedBoundIn over the
-// segment's box widened by the trust region (every configuration Ipopt may move the segment's
-// ends to), so that delta = sum_j L_j |dq_j| bounds the motion of every point wherever Ipopt
-// puts the ends (and is at least segmentMotionBound there: a feasible point is certified).
-class RowBounds {
- public:
-  RowBounds(const ClearanceModel& m, const SmoothingOptions& o) : m_(m), K_(m.numBodies()) {
-    const int n = m.numDofs();
-    rho_ = o.trust_region.size() == n ? o.trust_region
-                                      : Eigen::VectorXd(Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity()));
-  }
-  double trustRadius(int j) const { return rho_[j]; }
-  // L for body k on the segment a -> b.
-  Eigen::VectorXd speed(int k, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-    return m_.pointSpeedBoundIn(k, a.cwiseMin(b) - rho_, a.cwiseMax(b) + rho_);
-  }
-  // The smallest row bound over the bodies: min_k (d_k(a) + d_k(b) - sum_j L_kj |b_j - a_j|) / 2.
-  double bound(const Eigen::VectorXd& da, const Eigen::VectorXd& db, const Eigen::VectorXd& a,
-               const Eigen::VectorXd& b) const {
-    double c = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < K_; ++k)
-      c = std::min(c, 0.5 * (da[k] + db[k] - (speed(k, a, b).array() * (b - a).array().abs()).sum()));
-    return c;
-  }
-  // The speeds of every (segment i, body k) of the NLP's path, for speed(i, k).
-  void prepare(const Path& path) {
-    L_.clear();
-    for (std::size_t i = 0; i + 1 < path.size(); ++i)
-      for (int k = 0; k < K_; ++k) L_.push_back(speed(k, path[i], path[i + 1]));
-  }
-  const Eigen::VectorXd& speed(int i, int k) const { return L_[static_cast<std::size_t>(i * K_ + k)]; }
-
- private:
-  const ClearanceModel& m_;
-  int K_;
-  Eigen::VectorXd rho_;
-  std::vector<Eigen::VectorXd> L_;
-};
+// The bound of the NLP's rows for a segment, min_k (d_k(a) + d_k(b) - sum_j L_kj |b_j - a_j|) / 2
+// with the static point speeds L = pointSpeedBound(k) (at least the certificate's, which may use
+// tighter ones over the segment's own configurations).
+double rowBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
+                const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double c = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < m.numBodies(); ++k)
+    c = std::min(c, 0.5 * (da[k] + db[k] - (m.pointSpeedBound(k).array() * (b - a).array().abs()).sum()));
+  return c;
+}
 
 // Solves with the active set grown by violated rows at most this often.
 constexpr int kMaxRounds = 4;
@@ -229,10 +201,9 @@ class SmoothingNlp : public Ipopt::TNLP {
 
  public:
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
-               const std::vector<char>& active, const std::vector<double>& row_margin, const RowBounds& bounds,
-               Clock::time_point deadline)
+               const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
-        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), bounds_(bounds), active_(active),
+        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active),
         stall_after_(o.stall_iterations), progress_window_(o.progress_iterations), progress_tol_(o.progress_tolerance) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
@@ -258,7 +229,6 @@ class SmoothingNlp : public Ipopt::TNLP {
           }
         }
     num_move_rows_ = move_rows;
-    q0_ = q_;
     D_.resize(N_);
     G_.resize(N_);
     for (int i : {0, N_ - 1}) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
@@ -285,12 +255,10 @@ class SmoothingNlp : public Ipopt::TNLP {
   bool get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index, Ipopt::Number* g_l,
                        Ipopt::Number* g_u) override {
     const Eigen::VectorXd &lo = m_.lowerLimits(), &hi = m_.upperLimits();
-    for (int v = 0; v < numWaypointVars(); ++v) {  // the joint limits within the trust region
-      const int i = 1 + v / n_, j = v % n_;
-      const double l = std::max(lo[j], q0_[i][j] - bounds_.trustRadius(j));
-      const double u = std::min(hi[j], q0_[i][j] + bounds_.trustRadius(j));
-      x_l[v] = std::isfinite(l) ? l : -2e19;
-      x_u[v] = std::isfinite(u) ? u : 2e19;
+    for (int v = 0; v < numWaypointVars(); ++v) {
+      const int j = v % n_;
+      x_l[v] = std::isfinite(lo[j]) ? lo[j] : -2e19;
+      x_u[v] = std::isfinite(hi[j]) ? hi[j] : 2e19;
     }
     for (int v = numWaypointVars(); v < numWaypointVars() + numSlacks(); ++v) {
       x_l[v] = 0.0;
@@ -349,7 +317,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     double worst = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < rows_.size(); ++r) {
       const auto [i, k] = rows_[r];
-      const Eigen::VectorXd& L = bounds_.speed(i, k);
+      const Eigen::VectorXd& L = m_.pointSpeedBound(k);
       double dl = 0.0;
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
       g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
@@ -396,7 +364,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       for (int w : {i, i + 1})
         if (interior(w))
           for (int j = 0; j < n_; ++j) put(row, (w - 1) * n_ + j, values ? 0.5 * G_[w](k, j) : 0.0);
-      const Eigen::VectorXd& L = bounds_.speed(i, k);
+      const Eigen::VectorXd& L = m_.pointSpeedBound(k);
       for (int j = 0; j < n_; ++j) {
         const Move& mv = moves_[move_of_[i * n_ + j]];
         if (mv.slack >= 0) {
@@ -579,8 +547,6 @@ class SmoothingNlp : public Ipopt::TNLP {
   int n_, N_, K_;
   Clock::time_point deadline_;
   std::vector<double> row_margin_;  // row (i, k) at i * K + k keeps at least this (meters)
-  const RowBounds& bounds_;
-  Path q0_;  // the warm start
   std::vector<double> cv_, ca_, t_;
   std::vector<Eigen::VectorXd> D_;
   std::vector<Eigen::MatrixXd> G_;
@@ -656,8 +622,8 @@ const char* describe(Ipopt::SolverReturn s) {
 // plus half of what is left up to the clearance of its ends, at most twice the margin. A piece
 // whose ends are not clearer than its row margin is not halved: halving cannot fix it (its bound
 // is at most the smaller clearance of its ends).
-Path densify(const ClearanceModel& m, const RowBounds& rows, const Path& path, const SmoothingOptions& o,
-             const Eigen::VectorXd& W, Clock::time_point deadline) {
+Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o, const Eigen::VectorXd& W,
+             Clock::time_point deadline) {
   Path even{path.front()};
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Eigen::VectorXd d = path[i] - path[i - 1];
@@ -679,8 +645,8 @@ Path densify(const ClearanceModel& m, const RowBounds& rows, const Path& path, c
     if (last) row = std::min(row, end_margin);
     const double ends = std::min(minOf(l.d), minOf(r.d));
     if (!(ends > row)) return false;
-    // The warm start is densified for the NLP's rows (RowBounds).
-    return rows.bound(l.d, r.d, l.q, r.q) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
+    // The warm start is densified for the NLP's rows.
+    return rowBound(m, l.d, r.d, l.q, r.q) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
   };
   Node left = nodes.front();
   // Depth-first halving of each segment, left to right.
@@ -786,8 +752,6 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     throw GeometryError(
         "smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3, max_iterations >= 0, "
         "progress_iterations >= 0, progress_tolerance >= 0)");
-  if (o.trust_region.size() != 0 && (o.trust_region.size() != n || !(o.trust_region.array() >= 0).all()))
-    throw GeometryError("smoothPath: trust_region must be empty or have one non-negative entry per dof");
   const Eigen::VectorXd W = weightsFor(o, n);
   const Eigen::VectorXd replay_step =
       o.replay_step.size() == n ? o.replay_step : Eigen::VectorXd(Eigen::VectorXd::Constant(n, 0.005));
@@ -837,9 +801,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     return finish(SmoothingStatus::Smoothed, warm, "");
   }
   const double warm_length = pathLength(warm, W);  // densification keeps the polyline: its length
-  RowBounds row_bounds(model, o);
-  warm = densify(model, row_bounds, warm, o, W, deadline);
-  row_bounds.prepare(warm);
+  warm = densify(model, warm, o, W, deadline);
   r.waypoints = static_cast<int>(warm.size());
 
   std::string why;
@@ -872,7 +834,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     Path candidate_path;
     std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
-    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, row_bounds, deadline);
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, deadline);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = ipoptApplication();
     if (Ipopt::IsNull(app)) {
       why = "Ipopt: could not be initialized";

@@ -420,11 +420,6 @@ TEST(Smoothing, BadInputIsAnError) {
   SmoothingOptions o = planarOptions();
   o.progress_tolerance = -0.1;
   EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, o), GeometryError);
-  SmoothingOptions t = planarOptions();
-  t.trust_region = Eigen::Vector2d(0.1, 0.1);  // 3 dofs
-  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, t), GeometryError);
-  t.trust_region = Eigen::Vector3d(0.1, -0.1, 0.1);
-  EXPECT_THROW(smoothPath(clearance, {xyt(0, 0, 0), xyt(0.5, 0, 0)}, t), GeometryError);
 }
 
 // segmentMotionBound is at least how far any point of a moving body travels along a straight

@@ -10,14 +10,13 @@
 //
 // Smoothing solves, over the interior waypoints of the densified path (the ends are fixed):
 //   minimize   w_v * N   * sum_i |W (q_{i+1} - q_i)|^2 + w_a * N^3 * sum_i |W (q_{i+1} - 2 q_i + q_{i-1})|^2
-//   subject to joint limits, the trust region (optional: every waypoint within trust_region of
-//              the warm start), and for every segment i and moving body k
+//   subject to joint limits, and for every segment i and moving body k
 //              (d_k(q_i) + d_k(q_{i+1}) - delta_k(q_i, q_{i+1})) / 2 >= margin
-// where delta_k = sum_j L_ikj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
-// the segment (L_ikj: its largest speed per unit of dof j over the segment's box widened by the
-// trust region, pointSpeedBoundIn; certification, densification and the checks of candidates use
-// the model's segmentMotionBound, at most that sum: for a planar base sqrt(dx^2 + dy^2) replaces
-// |dx| + |dy|). Distance is 1-Lipschitz in the
+// where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
+// the segment (L_kj: its largest speed per unit of dof j, pointSpeedBound; certification and the
+// checks of candidates use the model's segmentMotionBound, at most that sum: for a planar base
+// sqrt(dx^2 + dy^2) replaces |dx| + |dy|, and an arm's speeds over the segment's own
+// configurations, pointSpeedBoundIn, replace the speeds over all of them). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of body k's clearance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
 // A row touching an end whose own clearance is below twice the margin keeps half of that end's
@@ -77,8 +76,8 @@ class ClearanceModel {
   virtual double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
   // Largest speed of a point of body k per unit speed of each dof at every configuration of the
   // box [lo, hi] (per dof; entries may be infinite): at most pointSpeedBound(body), entry by
-  // entry. The NLP's rows use it over a box that holds both ends of a segment wherever Ipopt may
-  // move them (SmoothingOptions::trust_region). The default is pointSpeedBound(body).
+  // entry. The default segmentMotionBound takes it over the segment's box. The default is
+  // pointSpeedBound(body).
   virtual Eigen::VectorXd pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const;
   // Signed distance of each moving body to everything it may collide with (meters; +inf when
   // there is nothing), and, if `gradients` is given, d(distance)/dq for each (numBodies x n).
@@ -143,6 +142,8 @@ class SceneClearance : public ClearanceModel {
   // its origin to the body (the chain of link offsets plus radius_m); fills `chain`.
   static Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m,
                                     std::vector<ChainJoint>& chain);
+  template <class F>
+  Eigen::RowVectorXd centralDifferences(const Eigen::VectorXd& q, double h, F f) const;
   // d(p_W fixed on `link`)/dq, 3 x n.
   Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const;
   int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
@@ -186,11 +187,6 @@ struct SmoothingOptions {
   // its direction on that segment and |dq| enters the clearance rows as s dq (one variable and
   // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
   double fix_direction_above = 0.005;
-  // Trust region (per dof, dof units; empty: none): Ipopt keeps every waypoint within this of the
-  // warm start. The NLP's rows take the point-speed bounds over each segment's box widened by it
-  // (ClearanceModel::pointSpeedBoundIn), which for an arm are much tighter near the warm start
-  // than the bounds over every configuration.
-  Eigen::VectorXd trust_region;
   // Ipopt (3.11, MUMPS; adaptive barrier with the probing oracle). 40: the narrow-passage test
   // needs 31 with these options (30 with the progress stop below).
   int max_iterations = 40;
