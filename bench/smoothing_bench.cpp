@@ -10,10 +10,11 @@
 // execute.
 //
 //   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1] [--why 1]
-//                               [--motions FILE] [--band M] [--progress K] [--progress-tol F]
+//                               [--motions FILE] [--band M] [--progress K] [--progress-tol F] [--kkt mumps]
 // --motions FILE: one CSV line per motion (status, Ipopt iterations and time, straight-free, lengths).
 // --band M, --progress K, --progress-tol F: SmoothingOptions::active_band_m, progress_iterations
 // (0: off) and progress_tolerance, for A/B runs in the same binary.
+// --kkt mumps: Ipopt's steps solved by MUMPS instead of weave's sparse LDL^T (SmoothingOptions::kkt_solver).
 // --panda-examples LIST: after the tables above, the end-to-end Panda rows (smoothing_panda.h):
 // each problem of LIST (names in examples/panda_table or paths, comma-separated; "default":
 // sussman, three_blocks, blocks4, hanoi4, mixed_heights_tower) solved for seeds 1..--seeds, every
@@ -147,6 +148,7 @@ int main(int argc, char** argv) {
   std::string motions_file;
   std::string panda_examples;  // --panda-examples
   double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
+  bool mumps = false;  // --kkt mumps
   int progress = -1;  // --progress: SmoothingOptions::progress_iterations (0: off)
   double progress_tol = -1;  // --progress-tol: SmoothingOptions::progress_tolerance
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -160,6 +162,7 @@ int main(int argc, char** argv) {
     else if (a == "--motions") motions_file = argv[i + 1];
     else if (a == "--panda-examples") panda_examples = argv[i + 1];
     else if (a == "--band") band = std::atof(argv[i + 1]);
+    else if (a == "--kkt") mumps = std::string(argv[i + 1]) == "mumps";
     else if (a == "--progress") progress = std::atoi(argv[i + 1]);
     else if (a == "--progress-tol") progress_tol = std::atof(argv[i + 1]);
     else {
@@ -201,6 +204,7 @@ int main(int argc, char** argv) {
       o.seed = static_cast<std::uint32_t>(seed);
       o.time_limit_s = time_limit;
       if (band >= 0) o.smoothing.active_band_m = band;
+      if (mumps) o.smoothing.kkt_solver = geometry::SmoothingOptions::KktSolver::Mumps;
       if (progress >= 0) o.smoothing.progress_iterations = progress;
       if (progress_tol >= 0) o.smoothing.progress_tolerance = progress_tol;
       if (all_rows) {

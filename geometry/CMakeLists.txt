@@ -13,6 +13,7 @@ weave_add_library(weave_geometry
     src/grasps.cpp
     src/joint_motion.cpp
     src/trajectory_smoother.cpp
+    src/sparse_ldl.cpp
     src/scene_clearance.cpp
     src/time_parameterization.cpp
   PUBLIC_DEPS Eigen3::Eigen

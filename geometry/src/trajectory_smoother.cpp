@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 
+#include "sparse_ldl.h"
 #include "weave/geometry/shape.h"
 #include "weave/geometry/trajectory.h"
 
@@ -592,6 +593,12 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> ipoptApplication() {
   a->Options()->SetIntegerValue("min_refinement_steps", 0);
   // The Hessian is the objective's, constant (see the top of this file): evaluated once.
   a->Options()->SetStringValue("hessian_constant", "yes");
+  // No least-squares estimate of the first multipliers (one more factorization per solve): from
+  // zero, the same iterations and results on the tidy-up examples.
+  a->Options()->SetNumericValue("constr_mult_init_max", 0.0);
+  // MUMPS (when chosen): AMD instead of its automatic choice, 20 % less time per iteration on
+  // the tidy-up examples with identical iterates.
+  a->Options()->SetIntegerValue("mumps_pivot_order", 0);
   // No options file: Ipopt would otherwise read ./ipopt.opt from the working directory, and its
   // settings would override these.
   if (a->Initialize("") != Ipopt::Solve_Succeeded) return nullptr;
@@ -840,6 +847,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       why = "Ipopt: could not be initialized";
       break;
     }
+    const bool ldl = o.kkt_solver == SmoothingOptions::KktSolver::SparseLdl && ldl::registerWithIpopt();
+    app->Options()->SetStringValue("linear_solver", ldl ? "ma27" : "mumps");
     app->Options()->SetIntegerValue("max_iter", o.max_iterations);
     app->Options()->SetNumericValue("tol", o.tolerance);
     app->Options()->SetNumericValue("acceptable_tol", 10 * o.tolerance);

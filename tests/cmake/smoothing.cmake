@@ -1,5 +1,5 @@
-# Trajectory smoothing (Ipopt) and time parameterization.
-weave_add_test(smoothing_tests SOURCES geometry/smoothing_test.cpp DEPS weave_geometry)
+# Trajectory smoothing (Ipopt, with weave's sparse LDL^T as its linear solver) and time parameterization.
+weave_add_test(smoothing_tests SOURCES geometry/smoothing_test.cpp geometry/sparse_ldl_test.cpp DEPS weave_geometry)
 # SceneClearance's point-speed bounds over boxes (pointSpeedBoundIn) against forward kinematics.
 weave_add_test(scene_clearance_tests SOURCES geometry/scene_clearance_test.cpp DEPS weave_geometry)
 # weave solve --no-smooth against the default (smoothed) run.

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
+#include "../../geometry/src/sparse_ldl.h"
 #include "weave/geometry/collision_scene.h"
 #include "weave/geometry/trajectory.h"
 
@@ -101,6 +103,36 @@ TEST(Smoothing, NarrowPassageKeepsItsClearance) {
     if ((r.path[i - 1].x() - 1.1) * (r.path[i].x() - 1.1) <= 0) {
       EXPECT_LT(std::abs(r.path[i].y()), 0.04);
     }
+}
+
+// weave's sparse LDL^T (the default) and MUMPS factorize the same KKT systems: Ipopt takes the
+// same steps with either (up to rounding), on the passage above, all rows from the start and
+// with the active set.
+TEST(Smoothing, SparseLdlAndMumpsGiveTheSameSolution) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  const Path path = {xyt(0.2, -0.6, 0), xyt(0.5, 0.2, 0.5), xyt(0.75, -0.1, 0.2), xyt(0.9, 0.01, 0),
+                     xyt(1.3, -0.01, 0.3), xyt(1.6, 0.3, -0.4), xyt(2.0, 0.5, 0)};
+  for (double band : {std::numeric_limits<double>::infinity(), 0.15}) {
+    SmoothingOptions o = planarOptions();
+    o.margin_m = 0.01;
+    o.active_band_m = band;
+    ASSERT_EQ(o.kkt_solver, SmoothingOptions::KktSolver::SparseLdl);
+    const long before = ldl::ipoptFactorizations();
+    const SmoothingResult ldl = smoothPath(clearance, path, o);
+    const long by_ldl = ldl::ipoptFactorizations() - before;
+    o.kkt_solver = SmoothingOptions::KktSolver::Mumps;
+    const SmoothingResult mumps = smoothPath(clearance, path, o);
+    EXPECT_GE(by_ldl, ldl.ipopt_iterations) << "Ipopt factorized with SparseLdl at every iteration";
+    EXPECT_EQ(ldl::ipoptFactorizations() - before, by_ldl) << "and not at all when MUMPS is chosen";
+    ASSERT_EQ(ldl.status, SmoothingStatus::Smoothed) << ldl.message;
+    ASSERT_EQ(mumps.status, SmoothingStatus::Smoothed) << mumps.message;
+    EXPECT_EQ(ldl.ipopt_iterations, mumps.ipopt_iterations) << "band " << band;
+    ASSERT_EQ(ldl.path.size(), mumps.path.size());
+    for (std::size_t i = 0; i < ldl.path.size(); ++i)
+      EXPECT_LT((ldl.path[i] - mumps.path[i]).norm(), 1e-6) << "waypoint " << i << ", band " << band;
+    EXPECT_GE(ldl.min_clearance_m, o.margin_m - 1e-4);
+  }
 }
 
 // The active set starts empty (band 0: no row of the feasible warm start is within it), so

@@ -187,7 +187,12 @@ struct SmoothingOptions {
   // its direction on that segment and |dq| enters the clearance rows as s dq (one variable and
   // one row fewer than the slack t >= |dq| used elsewhere). Infinity: slacks everywhere.
   double fix_direction_above = 0.005;
-  // Ipopt (3.11, MUMPS; adaptive barrier with the probing oracle). 40: the narrow-passage test
+  // The linear solver of Ipopt's steps: weave's sparse LDL^T (registered as Ipopt's "ma27"
+  // through its HSL loader; geometry/src/sparse_ldl.h), or MUMPS (Ipopt's own, AMD order). The
+  // systems are small; MUMPS's fixed cost per call made Ipopt's iterations several times slower.
+  enum class KktSolver { SparseLdl, Mumps };
+  KktSolver kkt_solver = KktSolver::SparseLdl;
+  // Ipopt (3.11; adaptive barrier with the probing oracle). 40: the narrow-passage test
   // needs 31 with these options (30 with the progress stop below).
   int max_iterations = 40;
   // Once a feasible iterate (on every row) has been seen: a solve whose best feasible objective

@@ -1,0 +1,334 @@
+// SparseLdl (sparse_ldl.h): analysis, factorization, solves, and the MA27-protocol adapter for
+// Ipopt's HSL loader.
+#include "sparse_ldl.h"
+
+#include <coin/HSLLoader.h>
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace weave::geometry::ldl {
+
+void SparseLdl::analyze(int n, const int* rows, const int* cols, int nz) {
+  if (n < 0 || nz < 0) throw std::invalid_argument("SparseLdl: negative size");
+  n_ = n;
+  // (column, row, triplet, is the mirror) for both triangles, plus every diagonal once.
+  std::vector<std::tuple<int, int, int, bool>> entries;
+  entries.reserve(2 * static_cast<std::size_t>(nz) + n);
+  for (int t = 0; t < nz; ++t) {
+    const int r = rows[t], c = cols[t];
+    if (r < 0 || r >= n || c < 0 || c >= n)
+      throw std::invalid_argument("SparseLdl: entry " + std::to_string(t) + " outside the matrix");
+    entries.emplace_back(c, r, t, false);
+    if (r != c) entries.emplace_back(r, c, t, true);
+  }
+  for (int i = 0; i < n; ++i) entries.emplace_back(i, i, -1, false);
+  std::sort(entries.begin(), entries.end());
+  cp_.assign(n + 1, 0);
+  ci_.clear();
+  map_.assign(nz, -1);
+  mirror_.assign(nz, -1);
+  int last_c = -1, last_r = -1;
+  for (const auto& [c, r, t, mirror] : entries) {
+    if (c != last_c || r != last_r) {
+      ci_.push_back(r);
+      ++cp_[c + 1];
+      last_c = c;
+      last_r = r;
+    }
+    if (t >= 0) (mirror ? mirror_[t] : map_[t]) = static_cast<int>(ci_.size()) - 1;
+  }
+  for (int c = 0; c < n; ++c) cp_[c + 1] += cp_[c];
+  cx_.assign(ci_.size(), 0.0);
+  diag_.assign(n, 0);
+  for (int c = 0; c < n; ++c)
+    for (int p = cp_[c]; p < cp_[c + 1]; ++p)
+      if (ci_[p] == c) diag_[c] = p;
+
+  // AMD (Eigen's) on the pattern: amd_[k] is the index it eliminates k-th.
+  amd_.resize(n);
+  if (n > 0) {
+    Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>> A(
+        n, n, static_cast<int>(ci_.size()), cp_.data(), ci_.data(), cx_.data());
+    Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern = A;
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;
+    Eigen::AMDOrdering<int>()(pattern, order);
+    for (int k = 0; k < n; ++k) amd_[k] = order.indices()[k];
+  }
+  perm_.clear();
+  dual_.clear();
+  lp_.clear();
+}
+
+void SparseLdl::symbolic() {
+  const int n = n_;
+  pinv_.assign(n, 0);
+  for (int k = 0; k < n; ++k) pinv_[perm_[k]] = k;
+
+  // Symbolic: the elimination tree and the column counts of L in this order.
+  parent_.assign(n, -1);
+  lnz_.assign(n, 0);
+  flag_.assign(n, 0);
+  for (int k = 0; k < n; ++k) {
+    flag_[k] = k;
+    const int kk = perm_[k];
+    for (int p = cp_[kk]; p < cp_[kk + 1]; ++p)
+      for (int i = pinv_[ci_[p]]; i < k && flag_[i] != k; i = parent_[i]) {
+        if (parent_[i] == -1) parent_[i] = k;
+        ++lnz_[i];
+        flag_[i] = k;
+      }
+  }
+  lp_.assign(n + 1, 0);
+  for (int k = 0; k < n; ++k) lp_[k + 1] = lp_[k] + lnz_[k];
+  li_.resize(lp_[n]);
+  lx_.resize(lp_[n]);
+  d_.assign(n, 0.0);
+  y_.assign(n, 0.0);
+  pattern_.assign(n, 0);
+}
+
+int SparseLdl::estimateFill() {
+  perm_ = amd_;
+  symbolic();
+  const int nnz_l = factorNonzeros();
+  perm_.clear();  // the order of the first factorize comes from its values
+  return nnz_l;
+}
+
+int SparseLdl::factorize(const double* values) {
+  const int n = n_;
+  std::fill(cx_.begin(), cx_.end(), 0.0);
+  for (std::size_t t = 0; t < map_.size(); ++t) {
+    cx_[map_[t]] += values[t];
+    if (mirror_[t] >= 0) cx_[mirror_[t]] += values[t];
+  }
+  // The order: AMD's, each non-positive diagonal deferred until its positive-diagonal neighbours
+  // are eliminated (sparse_ldl.h).
+  // The same signs as the last factorization (Ipopt's iterations keep them): the same order and
+  // elimination tree.
+  std::vector<char>& dual = pending_;  // reused: whether each diagonal is not positive
+  dual.assign(n, 0);
+  for (int i = 0; i < n; ++i) dual[i] = !(cx_[diag_[i]] > 0.0);
+  if (perm_.empty() || dual != dual_) {
+    dual_ = dual;
+    std::vector<int>& count = flag_;  // remaining positive-diagonal neighbours of each dual index
+    count.assign(n, 0);
+    for (int i = 0; i < n; ++i)
+      if (dual_[i])
+        for (int p = cp_[i]; p < cp_[i + 1]; ++p) count[i] += ci_[p] != i && !dual_[ci_[p]];
+    std::vector<char>& waiting = pending_;
+    waiting.assign(n, 0);
+    perm_.clear();
+    perm_.reserve(n);
+    for (int i : amd_) {
+      if (dual_[i]) {
+        if (count[i] == 0) perm_.push_back(i);
+        else waiting[i] = 1;
+        continue;
+      }
+      perm_.push_back(i);
+      for (int p = cp_[i]; p < cp_[i + 1]; ++p) {
+        const int j = ci_[p];
+        if (j != i && dual_[j] && --count[j] == 0 && waiting[j]) perm_.push_back(j);
+      }
+    }
+    symbolic();
+  }
+
+  // Numeric, row by row of L (up-looking): row k's pattern is the union of the tree paths from
+  // the entries of column k of the permuted matrix.
+  int negative = 0;
+  for (int k = 0; k < n; ++k) {
+    y_[k] = 0.0;
+    int top = n;
+    flag_[k] = k;
+    lnz_[k] = 0;
+    const int kk = perm_[k];
+    double column_max = 0.0;
+    for (int p = cp_[kk]; p < cp_[kk + 1]; ++p) {
+      column_max = std::max(column_max, std::abs(cx_[p]));
+      int i = pinv_[ci_[p]];
+      if (i > k) continue;
+      y_[i] += cx_[p];
+      int len = 0;
+      for (; flag_[i] != k; i = parent_[i]) {
+        pattern_[len++] = i;
+        flag_[i] = k;
+      }
+      while (len > 0) pattern_[--top] = pattern_[--len];
+    }
+    d_[k] = y_[k];
+    y_[k] = 0.0;
+    for (; top < n; ++top) {
+      const int i = pattern_[top];
+      const double yi = y_[i];
+      y_[i] = 0.0;
+      const int p2 = lp_[i] + lnz_[i];
+      for (int p = lp_[i]; p < p2; ++p) y_[li_[p]] -= lx_[p] * yi;
+      const double l_ki = yi / d_[i];
+      d_[k] -= l_ki * yi;
+      li_[p2] = k;
+      lx_[p2] = l_ki;
+      ++lnz_[i];
+    }
+    if (!std::isfinite(d_[k]) || !(std::abs(d_[k]) > 1e-16 * column_max)) return -1;
+    negative += d_[k] < 0.0;
+  }
+  return negative;
+}
+
+void SparseLdl::solveWith(int n, const int* lp, const int* li, const double* lx, const double* d, const int* perm,
+                          double* rhs, double* x) {
+  for (int k = 0; k < n; ++k) x[k] = rhs[perm[k]];
+  for (int j = 0; j < n; ++j)
+    for (int p = lp[j]; p < lp[j + 1]; ++p) x[li[p]] -= lx[p] * x[j];
+  for (int j = 0; j < n; ++j) x[j] /= d[j];
+  for (int j = n - 1; j >= 0; --j)
+    for (int p = lp[j]; p < lp[j + 1]; ++p) x[j] -= lx[p] * x[li[p]];
+  for (int k = 0; k < n; ++k) rhs[perm[k]] = x[k];
+}
+
+void SparseLdl::solve(double* rhs) const {
+  work_.resize(n_);
+  solveWith(n_, lp_.data(), li_.data(), lx_.data(), d_.data(), perm_.data(), rhs, work_.data());
+}
+
+// ---- the MA27 protocol (as Ipopt's Ma27TSolverInterface drives it) ----
+//
+// MA27AD analyzes the pattern and reports the workspace MA27BD needs; Ipopt then allocates
+// A (real) and IW (integer) and calls MA27BD with the values in A's first NZ entries; MA27BD
+// leaves the factor in A and IW, which Ipopt passes to every MA27CD. Only IKEEP (3N) lives from
+// MA27AD to MA27BD, and IW is reallocated in between, so MA27BD analyzes again; the analysis of
+// the last patterns is kept per thread (content compared). Layout written by MA27BD:
+//   IW: N, nnz(L), Lp (N + 1), Li (nnz(L)), perm (N);   A: Lx (nnz(L)), D (N).
+namespace {
+
+thread_local long factorizations = 0;
+
+constexpr int kCachedPatterns = 2;  // the main phase's and the restoration phase's
+
+struct CachedAnalysis {
+  std::vector<int> rows, cols;  // 1-based, as Ipopt gives them
+  SparseLdl ldl;
+};
+
+SparseLdl& analysisFor(int n, int nz, const int* irn, const int* icn) {
+  thread_local std::vector<CachedAnalysis> cache;
+  thread_local int next = 0;
+  for (CachedAnalysis& c : cache)
+    if (c.ldl.dim() == n && static_cast<int>(c.rows.size()) == nz &&
+        std::equal(irn, irn + nz, c.rows.begin()) && std::equal(icn, icn + nz, c.cols.begin()))
+      return c.ldl;
+  if (static_cast<int>(cache.size()) < kCachedPatterns) cache.emplace_back();
+  CachedAnalysis& c = cache[next];
+  next = (next + 1) % kCachedPatterns;
+  c.rows.assign(irn, irn + nz);
+  c.cols.assign(icn, icn + nz);
+  std::vector<int> r(nz), k(nz);
+  for (int t = 0; t < nz; ++t) {
+    r[t] = irn[t] - 1;
+    k[t] = icn[t] - 1;
+  }
+  try {
+    c.ldl.analyze(n, r.data(), k.data(), nz);
+  } catch (...) {
+    c.rows.clear();  // never matches again
+    throw;
+  }
+  return c.ldl;
+}
+
+int layoutInts(int n, int nnz_l) { return 2 + (n + 1) + nnz_l + n; }
+
+void ma27id(ipfint* ICNTL, double* CNTL) {
+  std::fill(ICNTL, ICNTL + 30, 0);
+  std::fill(CNTL, CNTL + 5, 0.0);
+  CNTL[0] = 0.1;
+}
+
+void ma27ad(ipfint* N, ipfint* NZ, const ipfint* IRN, const ipfint* ICN, ipfint* /*IW*/, ipfint* /*LIW*/,
+            ipfint* IKEEP, ipfint* /*IW1*/, ipfint* NSTEPS, ipfint* IFLAG, ipfint* /*ICNTL*/, double* /*CNTL*/,
+            ipfint* INFO, double* OPS) {
+  std::fill(INFO, INFO + 20, 0);
+  *OPS = 0.0;
+  *IFLAG = 0;
+  try {
+    SparseLdl& ldl = analysisFor(*N, *NZ, IRN, ICN);
+    std::copy(ldl.amdOrder().begin(), ldl.amdOrder().end(), IKEEP);
+    // The fill of AMD's order with every diagonal kept where it is, as an estimate; MA27BD asks
+    // for more (IFLAG -3 / -4) if the final order needs it.
+    const int nnz_l = std::max(ldl.estimateFill(), *NZ);
+    INFO[4] = std::max(*NZ, nnz_l + *N);
+    INFO[5] = layoutInts(*N, nnz_l);
+    *NSTEPS = std::max(1, static_cast<int>(*N));
+  } catch (const std::exception&) {
+    INFO[0] = *IFLAG = -1;  // an index out of range: Ipopt reports MA27AD's error
+  }
+}
+
+void ma27bd(ipfint* N, ipfint* NZ, const ipfint* IRN, const ipfint* ICN, double* A, ipfint* LA, ipfint* IW,
+            ipfint* LIW, ipfint* /*IKEEP*/, ipfint* /*NSTEPS*/, ipfint* MAXFRT, ipfint* /*IW1*/, ipfint* /*ICNTL*/,
+            double* /*CNTL*/, ipfint* INFO) {
+  std::fill(INFO, INFO + 20, 0);
+  ++factorizations;
+  *MAXFRT = std::max(1, static_cast<int>(*N));
+  SparseLdl* ldl = nullptr;
+  try {
+    ldl = &analysisFor(*N, *NZ, IRN, ICN);
+  } catch (const std::exception&) {
+    INFO[0] = -1;
+    return;
+  }
+  const int negative = ldl->factorize(A);
+  if (negative < 0) {
+    INFO[0] = -5;  // singular: Ipopt perturbs the matrix and factorizes again
+    return;
+  }
+  const int n = *N, nnz_l = ldl->factorNonzeros();
+  if (*LA < nnz_l + n) {
+    INFO[0] = -4;
+    INFO[1] = nnz_l + n;
+    return;
+  }
+  if (*LIW < layoutInts(n, nnz_l)) {
+    INFO[0] = -3;
+    INFO[1] = layoutInts(n, nnz_l);
+    return;
+  }
+  IW[0] = n;
+  IW[1] = nnz_l;
+  std::copy(ldl->lp().begin(), ldl->lp().end(), IW + 2);
+  std::copy(ldl->li().begin(), ldl->li().end(), IW + 3 + n);
+  std::copy(ldl->perm().begin(), ldl->perm().end(), IW + 3 + n + nnz_l);
+  std::copy(ldl->lx().begin(), ldl->lx().end(), A);
+  std::copy(ldl->d().begin(), ldl->d().end(), A + nnz_l);
+  INFO[14] = negative;
+}
+
+void ma27cd(ipfint* N, double* A, ipfint* /*LA*/, ipfint* IW, ipfint* /*LIW*/, double* W, ipfint* /*MAXFRT*/,
+            double* RHS, ipfint* /*IW1*/, ipfint* /*NSTEPS*/, ipfint* /*ICNTL*/, double* /*CNTL*/) {
+  const int n = IW[0], nnz_l = IW[1];
+  (void)N;
+  SparseLdl::solveWith(n, IW + 2, IW + 3 + n, A, A + nnz_l, IW + 3 + n + nnz_l, RHS, W);
+}
+
+}  // namespace
+
+long ipoptFactorizations() { return factorizations; }
+
+bool registerWithIpopt() {
+  static std::once_flag once;
+  std::call_once(once, [] { LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id); });
+  return LSL_isMA27available() != 0;
+}
+
+}  // namespace weave::geometry::ldl
