@@ -13,38 +13,54 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
-#include <tuple>
+#include <utility>
 
 namespace weave::geometry::ldl {
 
 void SparseLdl::analyze(int n, const int* rows, const int* cols, int nz) {
   if (n < 0 || nz < 0) throw std::invalid_argument("SparseLdl: negative size");
   n_ = n;
-  // (column, row, triplet, is the mirror) for both triangles, plus every diagonal once.
-  std::vector<std::tuple<int, int, int, bool>> entries;
-  entries.reserve(2 * static_cast<std::size_t>(nz) + n);
+  // Both triangles and every diagonal, bucketed by column (counting), each column sorted by row
+  // and its duplicates merged. An entry is (row, triplet), the triplet as ~t for a mirror, and
+  // n (no triplet) for the diagonal added here.
+  std::vector<int> start(n + 1, 0);
   for (int t = 0; t < nz; ++t) {
     const int r = rows[t], c = cols[t];
     if (r < 0 || r >= n || c < 0 || c >= n)
       throw std::invalid_argument("SparseLdl: entry " + std::to_string(t) + " outside the matrix");
-    entries.emplace_back(c, r, t, false);
-    if (r != c) entries.emplace_back(r, c, t, true);
+    ++start[c + 1];
+    if (r != c) ++start[r + 1];
   }
-  for (int i = 0; i < n; ++i) entries.emplace_back(i, i, -1, false);
-  std::sort(entries.begin(), entries.end());
+  for (int i = 0; i < n; ++i) ++start[i + 1];
+  for (int c = 0; c < n; ++c) start[c + 1] += start[c];
+  std::vector<std::pair<int, int>> entries(start[n]);
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int t = 0; t < nz; ++t) {
+    const int r = rows[t], c = cols[t];
+    entries[fill[c]++] = {r, t};
+    if (r != c) entries[fill[r]++] = {c, ~t};
+  }
+  for (int i = 0; i < n; ++i) entries[fill[i]++] = {i, nz};
   cp_.assign(n + 1, 0);
   ci_.clear();
+  ci_.reserve(entries.size());
   map_.assign(nz, -1);
   mirror_.assign(nz, -1);
-  int last_c = -1, last_r = -1;
-  for (const auto& [c, r, t, mirror] : entries) {
-    if (c != last_c || r != last_r) {
-      ci_.push_back(r);
-      ++cp_[c + 1];
-      last_c = c;
-      last_r = r;
+  for (int c = 0; c < n; ++c) {
+    std::sort(entries.begin() + start[c], entries.begin() + start[c + 1],
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    int last_r = -1;
+    for (int e = start[c]; e < start[c + 1]; ++e) {
+      const auto [r, t] = entries[e];
+      if (r != last_r) {
+        ci_.push_back(r);
+        ++cp_[c + 1];
+        last_r = r;
+      }
+      const int slot = static_cast<int>(ci_.size()) - 1;
+      if (t < 0) mirror_[~t] = slot;
+      else if (t < nz) map_[t] = slot;
     }
-    if (t >= 0) (mirror ? mirror_[t] : map_[t]) = static_cast<int>(ci_.size()) - 1;
   }
   for (int c = 0; c < n; ++c) cp_[c + 1] += cp_[c];
   cx_.assign(ci_.size(), 0.0);
@@ -58,9 +74,8 @@ void SparseLdl::analyze(int n, const int* rows, const int* cols, int nz) {
   if (n > 0) {
     Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>> A(
         n, n, static_cast<int>(ci_.size()), cp_.data(), ci_.data(), cx_.data());
-    Eigen::SparseMatrix<double, Eigen::ColMajor, int> pattern = A;
     Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;
-    Eigen::AMDOrdering<int>()(pattern, order);
+    Eigen::AMDOrdering<int>()(A.selfadjointView<Eigen::Lower>(), order);
     for (int k = 0; k < n; ++k) amd_[k] = order.indices()[k];
   }
   perm_.clear();
