@@ -340,10 +340,30 @@ PairDistance prismDistance(const Object* o1, const Object* o2, const UprightPris
   return out;
 }
 
+// Whether a mesh's root bounding box and a convex object's local box (as an oriented box) are
+// disjoint: then the two cannot collide. FCL's mesh-convex collision fits an oriented box to
+// the convex's vertices in every call (covariance and eigenvectors over hundreds of vertices:
+// a fifth of an arm's replay checks), before its own root test.
+bool meshAndConvexBoxesDisjoint(const Object* mesh, const Object* convex) {
+  if (convex->getObjectType() != fcl::OT_GEOM || convex->getNodeType() != fcl::GEOM_CONVEX) return false;
+  const auto* bvh = static_cast<const Bvh*>(mesh->collisionGeometry().get());
+  if (bvh->getNumBVs() == 0) return false;
+  const fcl::OBBd& root_M = bvh->getBV(0).bv.obb;
+  const fcl::AABBd& box_C = convex->collisionGeometry()->aabb_local;
+  const Isometry3d X_MC = mesh->getTransform().inverse() * convex->getTransform();
+  fcl::OBBd box_M;
+  box_M.axis = X_MC.linear();
+  box_M.To = X_MC * box_C.center();
+  box_M.extent = 0.5 * (box_C.max_ - box_C.min_);
+  return !root_M.overlap(box_M);
+}
+
 // The narrow phase of a collision query: the closed form for two upright prisms, FCL otherwise.
 bool narrowCollide(const Object* o1, const Object* o2) {
   const UprightPrism *a, *b;
   if (uprightPair(o1, o2, &a, &b)) return intersects(*a, *b, touchingCollides(o1, o2));
+  if ((isBvh(o1) && meshAndConvexBoxesDisjoint(o1, o2)) || (isBvh(o2) && meshAndConvexBoxesDisjoint(o2, o1)))
+    return false;
   fcl::CollisionRequestd request;
   request.gjk_solver_type = fcl::GST_LIBCCD;
   fcl::CollisionResultd result;

@@ -1,10 +1,13 @@
 // Upright prisms: the closed forms (geometry/src/upright_prism.h) on hand-worked cases, and
 // CollisionScene, which uses them for upright cylinders, boxes and extruded polygons, against
 // FCL run directly on the same shapes (GJK distances, FCL's collision tests, its box-box
-// closed form for depths). Random cases are seeded.
+// closed form for depths), and its mesh-convex collisions (which the scene pre-tests with boxes).
+// Random cases are seeded.
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
+#include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
@@ -351,6 +354,46 @@ TEST(UprightPrismScene, OverlappingPairsHaveTheLeastPenetration) {
   }
   EXPECT_GT(tested, 500);
   EXPECT_GT(boxes, 50);
+}
+
+// A mesh (a BVH surface in the scene) against a convex prism part: the scene first tests the
+// mesh's root box against the convex's local box and answers "free" when they are disjoint;
+// otherwise FCL decides. The answer must be FCL's in every case, bit for bit.
+TEST(MeshConvexScene, CollisionsAgreeWithFcl) {
+  std::mt19937 rng(515);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // An open, tilted tent of four triangles over a 0.3 x 0.2 base, ridge 0.15 high.
+  auto tent = std::make_shared<TriangleMesh>();
+  tent->vertices_m = {{-0.15, -0.1, 0}, {0.15, -0.1, 0}, {0.15, 0.1, 0}, {-0.15, 0.1, 0}, {-0.1, 0, 0.15},
+                      {0.1, 0, 0.15}};
+  tent->triangles = {{0, 1, 5}, {0, 5, 4}, {3, 4, 5}, {3, 5, 2}};
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  bvh->beginModel();
+  for (const auto& t : tent->triangles)
+    bvh->addTriangle(tent->vertices_m[t[0]], tent->vertices_m[t[1]], tent->vertices_m[t[2]]);
+  bvh->endModel();
+  int colliding = 0, free = 0;
+  for (int k = 0; k < 3000; ++k) {
+    RandomShape prism;
+    do prism = randomShape(rng, 0.35, 0.25);
+    while (prism.kind.rfind("prism", 0) != 0);
+    const Isometry3d X_WM = poseFromXyzRpy({0.3 * u(rng), 0.3 * u(rng), 0.2 * u(rng)},
+                                           {M_PI * u(rng), M_PI * u(rng), M_PI * u(rng)});
+    CollisionScene s;
+    const BodyId m = s.addBody("tent", BodyKind::Movable, {{Mesh{tent, "tent"}, Isometry3d::Identity()}}, X_WM);
+    const BodyId c = s.addBody("prism", BodyKind::Movable, {{prism.shape, Isometry3d::Identity()}}, prism.X_WG);
+    fcl::CollisionObjectd om(bvh, X_WM), oc(prism.fcl, prism.X_WG);
+    fcl::CollisionRequestd request;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::CollisionResultd result;
+    fcl::collide(&om, &oc, request, result);
+    const bool ours = s.inCollision(m, c);
+    ASSERT_EQ(ours, result.isCollision()) << "case " << k << ": " << prism.kind;
+    EXPECT_EQ(s.findCollisions(m).size(), ours ? 1u : 0u) << "case " << k;
+    (ours ? colliding : free)++;
+  }
+  EXPECT_GT(colliding, 300);
+  EXPECT_GT(free, 300);
 }
 
 TEST(UprightPrismScene, CollisionsAgreeWithFcl) {
