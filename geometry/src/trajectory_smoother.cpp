@@ -707,11 +707,25 @@ Path unwrapPath(const Path& path, const std::vector<int>& angles) {
 int replayPath(const ClearanceModel& m, const Path& path, const Eigen::VectorXd& step) {
   if (path.empty()) return -1;
   if (!m.collisionFree(path.front())) return 0;
+  // Within a segment the states are checked coarse to fine (its end, then the midpoints of the
+  // intervals left, breadth first): the same states, so the same answer, but a colliding
+  // segment is usually found after a few checks instead of after every state before the
+  // obstacle (shortcutting tries many segments that collide).
+  std::vector<std::pair<int, int>> intervals;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Eigen::VectorXd d = path[i + 1] - path[i];
     const int pieces = std::max(1, static_cast<int>(std::ceil(d.cwiseQuotient(step).cwiseAbs().maxCoeff())));
-    for (int p = 1; p <= pieces; ++p)
-      if (!m.collisionFree(path[i] + d * (static_cast<double>(p) / pieces))) return static_cast<int>(i);
+    auto freeAt = [&](int p) { return m.collisionFree(path[i] + d * (static_cast<double>(p) / pieces)); };
+    if (!freeAt(pieces)) return static_cast<int>(i);
+    intervals.assign(1, {0, pieces});
+    for (std::size_t k = 0; k < intervals.size(); ++k) {
+      const auto [lo, hi] = intervals[k];
+      if (hi - lo < 2) continue;
+      const int mid = lo + (hi - lo) / 2;
+      if (!freeAt(mid)) return static_cast<int>(i);
+      intervals.emplace_back(lo, mid);
+      intervals.emplace_back(mid, hi);
+    }
   }
   return -1;
 }

@@ -105,6 +105,28 @@ TEST(Smoothing, NarrowPassageKeepsItsClearance) {
     }
 }
 
+// replayPath checks a segment's states coarse to fine; it must still report the first colliding
+// segment of the path, find a collision that only states in the middle of a segment have, and
+// see a colliding start.
+TEST(ReplayPath, ReportsTheFirstCollidingSegment) {
+  Passage p;
+  SceneClearance clearance(p.scene, p.robot);
+  const Eigen::VectorXd step = Eigen::Vector3d(0.005, 0.005, 0.02);
+  // Through the passage's middle (3 cm either side): free.
+  EXPECT_EQ(replayPath(clearance, {xyt(0.2, 0, 0), xyt(1.5, 0, 0), xyt(2.0, 0.1, 0.3)}, step), -1);
+  // Segment 1 crosses wall_high, and so does segment 2.
+  EXPECT_EQ(replayPath(clearance, {xyt(0.2, 0, 0), xyt(0.5, 0, 0), xyt(1.5, 0.5, 0), xyt(1.1, 0.6, 0)}, step), 1);
+  // Both ends free, the disk reaches 0.27 > 0.23 only while it is in the passage (x 0.8 .. 1.4).
+  ASSERT_TRUE(clearance.collisionFree(xyt(0.5, 0, 0)));
+  ASSERT_TRUE(clearance.collisionFree(xyt(1.5, 0.1, 0)));
+  EXPECT_EQ(replayPath(clearance, {xyt(0.5, 0, 0), xyt(1.5, 0.1, 0)}, step), 0);
+  EXPECT_EQ(replayPath(clearance, {xyt(0.2, 0, 0), xyt(0.5, 0, 0), xyt(1.5, 0.1, 0)}, step), 1);
+  // A start inside the wall.
+  EXPECT_EQ(replayPath(clearance, {xyt(1.1, 0.5, 0), xyt(0.5, 0.5, 0)}, step), 0);
+  // A single waypoint: only it is checked.
+  EXPECT_EQ(replayPath(clearance, {xyt(0.2, 0, 0)}, step), -1);
+}
+
 // weave's sparse LDL^T (the default) and MUMPS factorize the same KKT systems: Ipopt takes the
 // same steps with either (up to rounding), on the passage above, all rows from the start and
 // with the active set.
