@@ -11,9 +11,11 @@
 //
 //   build/bench/smoothing_bench [--seeds 5] [--time-limit 60] [--problems a.yaml,b.yaml] [--panda N] [--all-rows 1] [--why 1]
 //                               [--motions FILE] [--band M] [--progress K] [--progress-tol F] [--kkt mumps]
+//                               [--acceleration-weight W]
 // --motions FILE: one CSV line per motion (status, Ipopt iterations and time, straight-free, lengths).
 // --band M, --progress K, --progress-tol F: SmoothingOptions::active_band_m, progress_iterations
 // (0: off) and progress_tolerance, for A/B runs in the same binary.
+// --acceleration-weight W: SmoothingOptions::acceleration_weight.
 // --kkt mumps: Ipopt's steps solved by MUMPS instead of weave's sparse LDL^T (SmoothingOptions::kkt_solver).
 // --panda-examples LIST: after the tables above, the end-to-end Panda rows (smoothing_panda.h):
 // each problem of LIST (names in examples/panda_table or paths, comma-separated; "default":
@@ -149,6 +151,7 @@ int main(int argc, char** argv) {
   std::string panda_examples;  // --panda-examples
   double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
   bool mumps = false;  // --kkt mumps
+  double acceleration_weight = -1;  // --acceleration-weight
   int progress = -1;  // --progress: SmoothingOptions::progress_iterations (0: off)
   double progress_tol = -1;  // --progress-tol: SmoothingOptions::progress_tolerance
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -163,6 +166,7 @@ int main(int argc, char** argv) {
     else if (a == "--panda-examples") panda_examples = argv[i + 1];
     else if (a == "--band") band = std::atof(argv[i + 1]);
     else if (a == "--kkt") mumps = std::string(argv[i + 1]) == "mumps";
+    else if (a == "--acceleration-weight") acceleration_weight = std::atof(argv[i + 1]);
     else if (a == "--progress") progress = std::atoi(argv[i + 1]);
     else if (a == "--progress-tol") progress_tol = std::atof(argv[i + 1]);
     else {
@@ -205,6 +209,7 @@ int main(int argc, char** argv) {
       o.time_limit_s = time_limit;
       if (band >= 0) o.smoothing.active_band_m = band;
       if (mumps) o.smoothing.kkt_solver = geometry::SmoothingOptions::KktSolver::Mumps;
+      if (acceleration_weight >= 0) o.smoothing.acceleration_weight = acceleration_weight;
       if (progress >= 0) o.smoothing.progress_iterations = progress;
       if (progress_tol >= 0) o.smoothing.progress_tolerance = progress_tol;
       if (all_rows) {

@@ -172,7 +172,7 @@ TEST(Smoothing, ActiveSetGrowsUntilEveryRowHolds) {
     o.active_band_m = all_rows ? std::numeric_limits<double>::infinity() : 0.0;
     o.fix_direction_above = all_rows ? std::numeric_limits<double>::infinity() : 0.005;
     const SmoothingResult r = smoothPath(clearance, path, o);
-    ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+    ASSERT_EQ(r.status, SmoothingStatus::Smoothed) << r.message << " (all rows " << all_rows << ", " << r.ipopt_iterations << " iterations in " << r.ipopt_solves << " solves)";
     if (all_rows) EXPECT_EQ(r.ipopt_solves, 1);
     else EXPECT_GE(r.ipopt_solves, 2);
     const double c = sampledClearance(p.scene, p.robot, p.scene.robotBodies(p.robot), r.path);

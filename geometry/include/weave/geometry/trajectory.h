@@ -167,7 +167,12 @@ using Clock = std::chrono::steady_clock;
 
 struct SmoothingOptions {
   double velocity_weight = 1.0;
-  double acceleration_weight = 0.1;
+  // 0.03 against 0.1, with the progress stop below, on the tidy-up examples (smoothing_bench,
+  // 5 seeds): 1253 Ipopt iterations against 1364, median length reduction 3.9 against 3.6 %,
+  // execution time and largest jerk the same. 0.01 takes fewer still (1167) but no longer finds a
+  // feasible point from a jagged warm start with every row (Smoothing.ActiveSetGrowsUntilEveryRowHolds);
+  // 0.05 hit the iteration limit in the narrow passage: the count is sensitive to the weights there.
+  double acceleration_weight = 0.03;
   // Per-dof metric weights W (empty: all 1). For a planar base e.g. (1, 1, 0.2 m/rad).
   Eigen::VectorXd dof_weights;
   // Clearance kept along the whole path (continuously, by the segment bound above).
@@ -192,16 +197,18 @@ struct SmoothingOptions {
   // systems are small; MUMPS's fixed cost per call made Ipopt's iterations several times slower.
   enum class KktSolver { SparseLdl, Mumps };
   KktSolver kkt_solver = KktSolver::SparseLdl;
-  // Ipopt (3.11; adaptive barrier with the probing oracle). 40: the narrow-passage test
-  // needs 31 with these options (30 with the progress stop below).
+  // Ipopt (3.11; adaptive barrier with the probing oracle). 40: the narrow-passage tests take
+  // 24-26 with these options, 28 with the acceleration weight 0.1, 40 with 0.05.
   int max_iterations = 40;
   // Once a feasible iterate (on every row) has been seen: a solve whose best feasible objective
   // fell by less than progress_tolerance (relative) over the last progress_iterations iterations
   // is stopped, and that iterate is the result (0: never). On the tidy-up examples (smoothing_bench,
-  // 3 seeds) 3 and 1 % take 30 % fewer iterations than Ipopt's own tests alone (879 against 1254),
-  // for a median length reduction of 2.37 % against 2.49 % (2 and 3 %: 767 iterations, 2.37 %).
-  int progress_iterations = 3;
-  double progress_tolerance = 0.01;
+  // 3 seeds, acceleration weight 0.1) 3 and 1 % took 30 % fewer iterations than Ipopt's own tests
+  // alone (879 against 1254), for a median length reduction of 2.37 % against 2.49 %. 5 seeds,
+  // acceleration weight 0.1: 2 and 2 % 1364 iterations against 1498 for 3 and 1 %, median
+  // reductions 3.6 against 4.0 %, execution times within 0.2 %.
+  int progress_iterations = 2;
+  double progress_tolerance = 0.02;
   // Ipopt's tol; it also stops at the first iterate within 10x of it (acceptable_tol, after 1
   // iteration). The smoothing needs no tight optimality: 1e-2 gives the same length reductions
   // on the tidy-up examples as 1e-3 with 3 acceptable iterations, in about 60 % of the iterations.
@@ -209,7 +216,7 @@ struct SmoothingOptions {
   // A solve that has seen no feasible point (on every row) after this many iterations, and whose
   // constraint violation did not halve over the last 10 iterations, is stopped (the fallbacks
   // follow, the message says so). On the tidy-up examples such solves never found a feasible
-  // point in 40 iterations; the narrow-passage test finds its first one at iteration 31 after a
+  // point in 40 iterations; the narrow-passage test found its first one at iteration 31 (session 4) after a
   // violation that peaks at iteration 11 and still falls slowly at 20, so 20 would cut it off.
   // 0: never stop early.
   int stall_iterations = 30;
