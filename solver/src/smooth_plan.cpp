@@ -187,26 +187,50 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
   {
     geometry::SceneClearance clearance(scene, robot_id, attached);
     clearance.setFloorBounds(problem.floor_min_m, problem.floor_max_m);
-    if (arm) {
+    const int n = robot.model->numDofs();
+    const Eigen::VectorXd step = Eigen::VectorXd::Constant(n, kArmReplayStep_rad);
+    // The arm's default: shortcut against the validator's replay (prefix: why Ipopt's result,
+    // if any, was not used).
+    auto armShortcut = [&](const std::string& prefix) {
       const Clock::time_point t_arm = Clock::now();
-      const Eigen::VectorXd step = Eigen::VectorXd::Constant(robot.model->numDofs(), kArmReplayStep_rad);
-      geometry::SmoothingResult& r = out.result;
-      r.length_before = geometry::pathLength(middle, Eigen::VectorXd::Ones(robot.model->numDofs()));
+      geometry::SmoothingResult r;
+      r.length_before = geometry::pathLength(middle, Eigen::VectorXd::Ones(n));
       if (Clock::now() >= deadline) {
         r.status = geometry::SmoothingStatus::Original;
         r.path = middle;
-        r.message = "no time left to smooth";
+        r.message = prefix + "no time left to smooth";
       } else {
         r.path = replayShortcut(clearance, middle, step, deadline);
         const bool free = geometry::replayPath(clearance, r.path, step) < 0;
         r.status = free ? geometry::SmoothingStatus::Shortcut : geometry::SmoothingStatus::Original;
         if (!free) r.path = middle;
-        r.message = free ? "arm: shortcut against the validator's replay at 0.02 rad; clearance not certified"
-                         : "arm: the shortcut path collides in the replay";
+        r.message = prefix + (free ? "arm: shortcut against the validator's replay at 0.02 rad; clearance not certified"
+                                   : "arm: the shortcut path collides in the replay");
       }
-      r.length_after = geometry::pathLength(r.path, Eigen::VectorXd::Ones(robot.model->numDofs()));
+      r.length_after = geometry::pathLength(r.path, Eigen::VectorXd::Ones(n));
       r.waypoints = static_cast<int>(r.path.size());
       r.time_s = secondsSince(t_arm);
+      return r;
+    };
+    if (arm && options.arm_ipopt) {
+      // Ipopt over the joints (unit weights, the validator's replay step). Its own fallback, the
+      // certified shortcut, halves an arm's segments to centimetres of link motion: slow; the
+      // replay shortcut follows instead.
+      so.dof_weights = Eigen::VectorXd::Ones(n);
+      so.replay_step = step;
+      so.shortcut_fallback = false;
+      out.result = geometry::smoothPath(clearance, middle, so, deadline);
+      if (out.result.status == geometry::SmoothingStatus::Original) {
+        geometry::SmoothingResult fallback = armShortcut(out.result.message + "; ");
+        fallback.ipopt_iterations = out.result.ipopt_iterations;
+        fallback.ipopt_solves = out.result.ipopt_solves;
+        fallback.ipopt_time_s = out.result.ipopt_time_s;
+        fallback.converged = out.result.converged;
+        fallback.time_s += out.result.time_s;
+        out.result = std::move(fallback);
+      }
+    } else if (arm) {
+      out.result = armShortcut("");
     } else {
       out.result = geometry::smoothPath(clearance, middle, so, deadline);
     }

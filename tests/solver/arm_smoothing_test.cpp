@@ -164,6 +164,42 @@ TEST_F(ArmSmoothingTest, ThreeBlocksMotionsAreSmoothedTimedAndValid) {
   expectTimedArmPlan(p, r.plan, true);
 }
 
+// SolverOptions::arm_ipopt (`--arm-ipopt`): the arm's motions through Ipopt. Each is smoothed
+// (Ipopt's path, or the certified straight line) with a certified clearance, or it falls back to
+// the replay shortcut and says why; the plan validates; no motion is longer than the default's
+// replay shortcut of the same plan by more than a percent, and the plan's total is shorter.
+TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
+  const Problem p = loadProblem(kThreeBlocks);
+  SolverOptions o = armOptions(2);
+  const SolveResult shortcut = solve(p, o);
+  o.arm_ipopt = true;
+  const SolveResult r = solve(p, o);
+  ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;
+  ASSERT_EQ(shortcut.status, SolveStatus::PlanFound) << shortcut.reason;
+  expectTimedArmPlan(p, r.plan, true);
+  ASSERT_EQ(r.plan.stats.motions.size(), shortcut.plan.stats.motions.size());
+  int through_ipopt = 0;
+  double total = 0.0, total_shortcut = 0.0;
+  for (std::size_t k = 0; k < r.plan.stats.motions.size(); ++k) {
+    const MotionSmoothing& m = r.plan.stats.motions[k];
+    const MotionSmoothing& s = shortcut.plan.stats.motions[k];
+    ASSERT_EQ(m.action, s.action);
+    EXPECT_EQ(s.status, "shortcut") << s.message;
+    if (m.status == "smoothed") {
+      EXPECT_GT(m.min_clearance_m, 0.0) << "action " << m.action;
+      through_ipopt += m.ipopt_iterations > 0;
+    } else {
+      EXPECT_EQ(m.status, "shortcut") << m.message;
+      EXPECT_NE(m.message.find("arm: shortcut"), std::string::npos) << m.message;
+    }
+    EXPECT_LE(m.length_after_m, 1.01 * s.length_after_m) << "action " << m.action << ": " << m.message;
+    total += m.length_after_m;
+    total_shortcut += s.length_after_m;
+  }
+  EXPECT_GT(through_ipopt, 0);
+  EXPECT_LT(total, total_shortcut);
+}
+
 TEST_F(ArmSmoothingTest, NoSmoothKeepsThePathsButTimesThem) {
   const Problem p = loadProblem(kThreeBlocks);
   SolverOptions o = armOptions(2);
