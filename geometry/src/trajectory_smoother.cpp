@@ -1,5 +1,6 @@
 // Path smoothing with Ipopt 3.11 (trajectory.h): the clearance model on CollisionScene, the NLP,
-// shortcutting, replay. Every Ipopt type stays in this file.
+// shortcutting, replay. Every Ipopt type stays in this file (sparse_ldl.cpp, the linear solver
+// given to Ipopt through its HSL loader, uses only the loader's C functions).
 //
 // The Hessian given to Ipopt is the objective's (constant, positive definite: the ends are
 // fixed); the constraints' curvature is left out. The distance's second derivative is not
