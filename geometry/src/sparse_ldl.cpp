@@ -17,17 +17,22 @@
 
 namespace weave::geometry::ldl {
 
+// Relative size below which a pivot counts as zero, against the largest term summed into it.
+constexpr double kPivotTolerance = 1e-13;
+
 void SparseLdl::analyze(int n, const int* rows, const int* cols, int nz) {
   if (n < 0 || nz < 0) throw std::invalid_argument("SparseLdl: negative size");
+  for (int t = 0; t < nz; ++t)
+    if (rows[t] < 0 || rows[t] >= n || cols[t] < 0 || cols[t] >= n)
+      throw std::invalid_argument("SparseLdl: entry " + std::to_string(t) + " outside the matrix");
   n_ = n;
+  factored_ = false;
   // Both triangles and every diagonal, bucketed by column (counting), each column sorted by row
   // and its duplicates merged. An entry is (row, triplet), the triplet as ~t for a mirror, and
   // n (no triplet) for the diagonal added here.
   std::vector<int> start(n + 1, 0);
   for (int t = 0; t < nz; ++t) {
     const int r = rows[t], c = cols[t];
-    if (r < 0 || r >= n || c < 0 || c >= n)
-      throw std::invalid_argument("SparseLdl: entry " + std::to_string(t) + " outside the matrix");
     ++start[c + 1];
     if (r != c) ++start[r + 1];
   }
@@ -121,6 +126,7 @@ int SparseLdl::estimateFill() {
 
 int SparseLdl::factorize(const double* values) {
   const int n = n_;
+  factored_ = false;
   std::fill(cx_.begin(), cx_.end(), 0.0);
   for (std::size_t t = 0; t < map_.size(); ++t) {
     cx_[map_[t]] += values[t];
@@ -168,9 +174,7 @@ int SparseLdl::factorize(const double* values) {
     flag_[k] = k;
     lnz_[k] = 0;
     const int kk = perm_[k];
-    double column_max = 0.0;
     for (int p = cp_[kk]; p < cp_[kk + 1]; ++p) {
-      column_max = std::max(column_max, std::abs(cx_[p]));
       int i = pinv_[ci_[p]];
       if (i > k) continue;
       y_[i] += cx_[p];
@@ -183,6 +187,7 @@ int SparseLdl::factorize(const double* values) {
     }
     d_[k] = y_[k];
     y_[k] = 0.0;
+    double scale = std::abs(d_[k]);  // the largest term of the sum that makes the pivot
     for (; top < n; ++top) {
       const int i = pattern_[top];
       const double yi = y_[i];
@@ -191,13 +196,17 @@ int SparseLdl::factorize(const double* values) {
       for (int p = lp_[i]; p < p2; ++p) y_[li_[p]] -= lx_[p] * yi;
       const double l_ki = yi / d_[i];
       d_[k] -= l_ki * yi;
+      scale = std::max(scale, std::abs(l_ki * yi));
       li_[p2] = k;
       lx_[p2] = l_ki;
       ++lnz_[i];
     }
-    if (!std::isfinite(d_[k]) || !(std::abs(d_[k]) > 1e-16 * column_max)) return -1;
+    // A pivot lost to cancellation (at roundoff of its largest term) is no pivot: the matrix is
+    // treated as singular (two proportional rows of a Jacobian give exactly that).
+    if (!std::isfinite(d_[k]) || !(std::abs(d_[k]) > kPivotTolerance * scale)) return -1;
     negative += d_[k] < 0.0;
   }
+  factored_ = true;
   return negative;
 }
 
@@ -213,6 +222,7 @@ void SparseLdl::solveWith(int n, const int* lp, const int* li, const double* lx,
 }
 
 void SparseLdl::solve(double* rhs) const {
+  if (!factored_) throw std::logic_error("SparseLdl::solve: no factorization (factorize failed or was not called)");
   work_.resize(n_);
   solveWith(n_, lp_.data(), li_.data(), lx_.data(), d_.data(), perm_.data(), rhs, work_.data());
 }
@@ -256,7 +266,8 @@ SparseLdl& analysisFor(int n, int nz, const int* irn, const int* icn) {
   try {
     c.ldl.analyze(n, r.data(), k.data(), nz);
   } catch (...) {
-    c.rows.clear();  // never matches again
+    c = CachedAnalysis{};  // a slot that matches nothing
+    c.rows.assign(1, -1);  // (an empty pattern would match NZ = 0)
     throw;
   }
   return c.ldl;
@@ -297,13 +308,14 @@ void ma27bd(ipfint* N, ipfint* NZ, const ipfint* IRN, const ipfint* ICN, double*
   ++factorizations;
   *MAXFRT = std::max(1, static_cast<int>(*N));
   SparseLdl* ldl = nullptr;
+  int negative = -1;
   try {
     ldl = &analysisFor(*N, *NZ, IRN, ICN);
-  } catch (const std::exception&) {
+    negative = ldl->factorize(A);
+  } catch (const std::exception&) {  // a bad index, or no memory: Ipopt reports MA27BD's error
     INFO[0] = -1;
     return;
   }
-  const int negative = ldl->factorize(A);
   if (negative < 0) {
     INFO[0] = -5;  // singular: Ipopt perturbs the matrix and factorizes again
     return;

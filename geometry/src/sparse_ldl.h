@@ -13,7 +13,7 @@
 // pivot of a primal index is then positive and every multiplier's negative, bounded away from zero
 // (the matrix is factorized like a quasi-definite one; Vanderbei 1995). Sylvester's law of inertia
 // makes the count of negative pivots the matrix's count of negative eigenvalues, which Ipopt's
-// inertia correction needs. A zero or non-finite pivot reports the matrix singular; Ipopt then
+// inertia correction needs. A pivot lost to cancellation reports the matrix singular; Ipopt then
 // perturbs it (delta_x, delta_c) and factorizes again. Accuracy: Ipopt's iterative refinement
 // works on residuals of the true system.
 //
@@ -32,7 +32,8 @@ class SparseLdl {
   // The pattern; computes the AMD order. Entries outside [0, n) throw std::invalid_argument.
   void analyze(int n, const int* rows, const int* cols, int nz);
   // Values in the order of analyze's triplets. Returns the number of negative pivots, or -1 when
-  // a pivot is zero or not finite (nothing to solve with then).
+  // a pivot is not finite or lost to cancellation (|d_k| at most 1e-13 of the largest term summed
+  // into it): singular, nothing to solve with then (solve throws std::logic_error).
   int factorize(const double* values);
   void solve(double* rhs) const;
   // nnz(L) in AMD's order, every index where AMD puts it (before values are known).
@@ -67,6 +68,7 @@ class SparseLdl {
   std::vector<double> y_;
   std::vector<int> pattern_, flag_;
   std::vector<char> dual_, pending_;  // the signs perm_ was made for; scratch
+  bool factored_ = false;  // the last factorize succeeded
 };
 
 // Makes Ipopt's linear_solver "ma27" use SparseLdl (Ipopt's HSL loader, LSL_setMA27), once per

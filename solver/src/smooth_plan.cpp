@@ -213,12 +213,11 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
       return r;
     };
     if (arm && options.arm_ipopt) {
-      // Ipopt over the joints (unit weights, the validator's replay step). Its own fallback, the
-      // certified shortcut, halves an arm's segments to centimetres of link motion: slow; the
-      // replay shortcut follows instead.
+      // Ipopt over the joints (unit weights, the validator's replay step), warm-started from the
+      // certified shortcut, which is also its fallback. Where neither holds (status original),
+      // the replay shortcut follows.
       so.dof_weights = Eigen::VectorXd::Ones(n);
       so.replay_step = step;
-      so.shortcut_fallback = false;
       out.result = geometry::smoothPath(clearance, middle, so, deadline);
       if (out.result.status == geometry::SmoothingStatus::Original) {
         geometry::SmoothingResult fallback = armShortcut(out.result.message + "; ");

@@ -125,6 +125,31 @@ TEST(SparseLdl, ReportsASingularMatrix) {
   EXPECT_EQ(f.factorize(t.values.data()), 2);
 }
 
+TEST(SparseLdl, ProportionalConstraintRowsAreSingular) {
+  // H = I on two variables, two constraint rows J = (0.3, 0.7) and (0.6, 1.4): the multipliers'
+  // Schur complement -J J^T is singular, and the second multiplier's pivot cancels to roundoff.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.1, 2.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double a = u(rng), b = u(rng), scale = u(rng) * (trial % 2 ? 3.0 : 1.0 / 3.0);
+    Triplets t;
+    t.n = 4;
+    t.add(0, 0, 1.0 + u(rng));
+    t.add(1, 1, 1.0 + u(rng));
+    t.add(2, 0, a);
+    t.add(2, 1, b);
+    t.add(3, 0, scale * a);
+    t.add(3, 1, scale * b);
+    t.add(2, 2, 0.0);
+    t.add(3, 3, 0.0);
+    SparseLdl f;
+    f.analyze(t.n, t.rows.data(), t.cols.data(), static_cast<int>(t.rows.size()));
+    EXPECT_EQ(f.factorize(t.values.data()), -1) << "trial " << trial;
+    std::vector<double> x(4, 1.0);
+    EXPECT_THROW(f.solve(x.data()), std::logic_error);
+  }
+}
+
 TEST(SparseLdl, RejectsAnIndexOutsideTheMatrix) {
   const std::vector<int> rows{0, 3}, cols{0, 0};
   SparseLdl f;

@@ -166,7 +166,7 @@ TEST_F(ArmSmoothingTest, ThreeBlocksMotionsAreSmoothedTimedAndValid) {
 
 // SolverOptions::arm_ipopt (`--arm-ipopt`): the arm's motions through Ipopt. Each is smoothed
 // (Ipopt's path, or the certified straight line) with a certified clearance, or it falls back to
-// the replay shortcut and says why; the plan validates; no motion is longer than the default's
+// a shortcut and says why; the plan validates; no motion is longer than the default's
 // replay shortcut of the same plan by more than a percent, and the plan's total is shorter.
 TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
   const Problem p = loadProblem(kThreeBlocks);
@@ -190,7 +190,7 @@ TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
       through_ipopt += m.ipopt_iterations > 0;
     } else {
       EXPECT_EQ(m.status, "shortcut") << m.message;
-      EXPECT_NE(m.message.find("arm: shortcut"), std::string::npos) << m.message;
+      EXPECT_FALSE(m.message.empty()) << "a fallback says why";
     }
     EXPECT_LE(m.length_after_m, 1.01 * s.length_after_m) << "action " << m.action << ": " << m.message;
     total += m.length_after_m;
