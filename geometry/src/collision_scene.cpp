@@ -109,6 +109,7 @@ struct Extrusion {
 // object's current transform, dropped by every move) when its shape can be one.
 struct ObjectInfo {
   BodyId body = -1;
+  GeometryPtr proxy;  // the convex hull measuring a BVH robot link mesh's distances (HullLowerBound)
   enum class Source { None, Box, Cylinder, Extrusion } source = Source::None;
   std::shared_ptr<const Extrusion> extrusion;
   bool cached = false;
@@ -636,6 +637,9 @@ struct Body {
   int holder_link = -1;
   Isometry3d X_LB = Isometry3d::Identity();
   std::vector<std::unique_ptr<Object>> objects;
+  // Per object: the convex hull of a robot link mesh kept as a BVH (null otherwise), placed with
+  // it, for DistanceMode::HullLowerBound; never in the broad phase.
+  std::vector<std::unique_ptr<Object>> hull_proxies;
   std::vector<std::unique_ptr<ObjectInfo>> infos;  // each object's user data (stable addresses)
   std::vector<Isometry3d> X_BO;  // pose of each object in the body frame
 };
@@ -685,6 +689,10 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
   return out;
 }
 
+// What is built from a mesh: its BVH; a robot link's hull where it stands for the link (null when
+// the hull is not used); the hull that measures a BVH link's distances (HullLowerBound).
+enum class MeshGeometry { Bvh, AcceptedHull, DistanceHull };
+
 // The FCL geometry of a mesh (its BVH, or a robot link's hull: null when the hull is not used),
 // built once per mesh and process and shared by every scene: loadMesh caches meshes, so scenes
 // built again from the same problem (the solver, the smoothing stage, the validator) find them
@@ -696,14 +704,14 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
 // computes its local AABB in place: scenes sharing meshes must not be built concurrently (weave
 // builds them on one thread). The mutex only guards the cache itself.
 template <class Build>
-GeometryPtr sharedGeometry(const std::shared_ptr<const TriangleMesh>& mesh, bool hull, Build build) {
+GeometryPtr sharedGeometry(const std::shared_ptr<const TriangleMesh>& mesh, MeshGeometry kind, Build build) {
   struct Entry {
     std::weak_ptr<const TriangleMesh> mesh;
     GeometryPtr geometry;
   };
   static std::mutex mutex;
-  static std::map<std::pair<const TriangleMesh*, bool>, Entry> cache;
-  const std::pair<const TriangleMesh*, bool> key{mesh.get(), hull};
+  static std::map<std::pair<const TriangleMesh*, MeshGeometry>, Entry> cache;
+  const std::pair<const TriangleMesh*, MeshGeometry> key{mesh.get(), kind};
   {
     std::lock_guard<std::mutex> lock(mutex);
     auto it = cache.find(key);
@@ -796,7 +804,7 @@ struct CollisionScene::Impl {
                   if (i < 0 || i >= nv) fail("triangle index out of range");
               if (b.kind == BodyKind::RobotLink) {
                 // A closed, nearly convex link mesh is its hull: solid, and GJK instead of BVH.
-                if (GeometryPtr hull = sharedGeometry(s.mesh, true, [&]() -> GeometryPtr {
+                if (GeometryPtr hull = sharedGeometry(s.mesh, MeshGeometry::AcceptedHull, [&]() -> GeometryPtr {
                       try {
                         const MeshHull h = convexHullOf(*s.mesh);
                         if (h.closed ? h.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * h.mesh_volume_m3
@@ -810,8 +818,18 @@ struct CollisionScene::Impl {
                   add(hull);
                   return;
                 }
+                // Stays a BVH surface; its hull measures distances for DistanceMode::HullLowerBound.
+                add(sharedGeometry(s.mesh, MeshGeometry::Bvh, [&] { return makeBvh(*s.mesh); }));
+                infos.back().proxy = sharedGeometry(s.mesh, MeshGeometry::DistanceHull, [&]() -> GeometryPtr {
+                  try {
+                    return makeConvex(convexHullOf(*s.mesh).hull);
+                  } catch (const GeometryError&) {
+                    return nullptr;  // flat: no volume to stand for it
+                  }
+                });
+                return;
               }
-              add(sharedGeometry(s.mesh, false, [&] { return makeBvh(*s.mesh); }));
+              add(sharedGeometry(s.mesh, MeshGeometry::Bvh, [&] { return makeBvh(*s.mesh); }));
             },
             [&](const Prism& s) {
               if (!positive(s.height_m)) fail("height must be positive");
@@ -828,9 +846,13 @@ struct CollisionScene::Impl {
         g.shape);
     for (size_t i = 0; i < pieces.size(); ++i) {
       auto object = std::make_unique<Object>(pieces[i], b.X_WB * g.X_BG);
+      std::unique_ptr<Object> proxy;
+      if (infos[i].proxy) proxy = std::make_unique<Object>(infos[i].proxy, b.X_WB * g.X_BG);
       b.infos.push_back(std::make_unique<ObjectInfo>(std::move(infos[i])));
       object->setUserData(b.infos.back().get());
+      if (proxy) proxy->setUserData(b.infos.back().get());
       b.objects.push_back(std::move(object));
+      b.hull_proxies.push_back(std::move(proxy));
       b.X_BO.push_back(g.X_BG);
     }
   }
@@ -865,6 +887,7 @@ struct CollisionScene::Impl {
     for (size_t i = 0; i < b.objects.size(); ++i) {
       b.objects[i]->setTransform(X_WB * b.X_BO[i]);
       b.objects[i]->computeAABB();
+      if (b.hull_proxies[i]) b.hull_proxies[i]->setTransform(X_WB * b.X_BO[i]);
       b.infos[i]->cached = false;
       moved.push_back(b.objects[i].get());
     }
@@ -923,15 +946,21 @@ struct CollisionScene::Impl {
 
   // Signed distance between two bodies (minimum over their object pairs), nothing checked.
   // Object pairs whose AABBs are farther apart than the best distance so far are skipped.
-  DistanceResult bodyDistance(BodyId ia, BodyId ib, double bound) const {
+  // With DistanceMode::HullLowerBound an object with a hull proxy is measured by it (the AABBs
+  // of a mesh and of its hull are the same box: the pruning is unchanged).
+  DistanceResult bodyDistance(BodyId ia, BodyId ib, double bound, DistanceMode mode) const {
     const Body &a = bodies[ia], &b = bodies[ib];
     DistanceResult r;
     r.a = ia;
     r.b = ib;
+    const bool hulls = mode == DistanceMode::HullLowerBound;
+    auto measured = [&](const Body& body, std::size_t i) -> const Object* {
+      return hulls && body.hull_proxies[i] ? body.hull_proxies[i].get() : body.objects[i].get();
+    };
     std::vector<std::tuple<double, const Object*, const Object*>> pairs;
-    for (const auto& oa : a.objects)
-      for (const auto& ob : b.objects)
-        pairs.emplace_back(oa->getAABB().distance(ob->getAABB()), oa.get(), ob.get());
+    for (std::size_t i = 0; i < a.objects.size(); ++i)
+      for (std::size_t j = 0; j < b.objects.size(); ++j)
+        pairs.emplace_back(a.objects[i]->getAABB().distance(b.objects[j]->getAABB()), measured(a, i), measured(b, j));
     std::sort(pairs.begin(), pairs.end(),
               [](const auto& x, const auto& y) { return std::get<0>(x) < std::get<0>(y); });
     double best = bound;
@@ -1140,7 +1169,7 @@ bool CollisionScene::inCollision(BodyId a, BodyId b) const {
   return false;
 }
 
-DistanceResult CollisionScene::distance(BodyId a, BodyId b) const {
+DistanceResult CollisionScene::distance(BodyId a, BodyId b, DistanceMode mode) const {
   const Body &ba = impl_->body(a), &bb = impl_->body(b);
   if (a == b) throw GeometryError("CollisionScene::distance: body '" + ba.name + "' with itself");
   if (!ba.enabled || !bb.enabled) {
@@ -1149,10 +1178,10 @@ DistanceResult CollisionScene::distance(BodyId a, BodyId b) const {
     r.b = b;
     return r;
   }
-  return impl_->bodyDistance(a, b, std::numeric_limits<double>::infinity());
+  return impl_->bodyDistance(a, b, std::numeric_limits<double>::infinity(), mode);
 }
 
-DistanceResult CollisionScene::minDistance(BodyId body) const {
+DistanceResult CollisionScene::minDistance(BodyId body, DistanceMode mode) const {
   const Body& b = impl_->body(body);
   DistanceResult best;
   best.a = body;
@@ -1167,7 +1196,7 @@ DistanceResult CollisionScene::minDistance(BodyId body) const {
   std::sort(candidates.begin(), candidates.end());
   for (const auto& [lower, other] : candidates) {
     if (lower > 0.0 && lower >= best.distance_m) break;
-    DistanceResult d = impl_->bodyDistance(body, other, best.distance_m);
+    DistanceResult d = impl_->bodyDistance(body, other, best.distance_m, mode);
     if (d.distance_m < best.distance_m) best = d;
   }
   return best;

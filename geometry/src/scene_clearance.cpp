@@ -286,7 +286,7 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
   if (G) G->setZero(numBodies(), n);
   for (int k = 0; k < numBodies(); ++k) {
     const Moving& mv = bodies_[k];
-    DistanceResult r = scene_.minDistance(mv.id);
+    DistanceResult r = scene_.minDistance(mv.id, DistanceMode::HullLowerBound);
     d[k] = r.distance_m;
     // The floor's edges count as obstacles: the gap of the body's bounds to them (as 1-Lipschitz
     // in the body's point positions as a distance). Gradient by central differences. The gap of
@@ -320,7 +320,9 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
       G->row(k) = g;
     } else {
       // Touching: no direction from the witnesses; central differences of this pair's distance.
-      G->row(k) = centralDifferences(q, 1e-5, [&] { return scene_.distance(mv.id, other).distance_m; });
+      G->row(k) = centralDifferences(q, 1e-5, [&] {
+        return scene_.distance(mv.id, other, DistanceMode::HullLowerBound).distance_m;
+      });
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 #include "support/temp_dir_test.h"
 #include "weave/geometry/collision_scene.h"
@@ -93,6 +94,49 @@ TEST(ConvexHull, RobotLinkHullsAreSolid) {
   X.translation() = mid;
   const geometry::BodyId probe = scene.addBody("probe", geometry::BodyKind::Movable, {{geometry::Box{{0.005, 0.005, 0.005}}}}, X);
   EXPECT_TRUE(scene.inCollision(probe, link));
+}
+
+// link6 stays a BVH mesh; DistanceMode::HullLowerBound measures it by its hull: never more
+// than the exact distance where they are separated, less somewhere (a probe in one of the
+// mesh's hollows), negative wherever the mesh penetrates; links that are their hulls anyway
+// measure the same. Seeded probes (small spheres) around the links at the start configuration.
+TEST(ConvexHull, HullLowerBoundNeverExceedsTheMeshDistance) {
+  const Problem p = loadProblem(kThreeBlocks);
+  ProblemScene ps = buildScene(p);
+  geometry::CollisionScene& scene = ps.scene;
+  std::mt19937 rng(61);
+  for (const char* name : {"panda_link6", "panda_link3"}) {
+    const geometry::BodyId link = scene.findBody(p.robots[0].name + "/" + name);
+    ASSERT_GE(link, 0);
+    const geometry::Aabb box = scene.bodyBounds(link);
+    const geometry::BodyId probe =
+        scene.addBody(std::string("probe_") + name, geometry::BodyKind::Movable, {{geometry::Sphere{0.003}}});
+    int lower = 0, separated = 0;
+    for (int k = 0; k < 400; ++k) {
+      Isometry3d X = Isometry3d::Identity();
+      for (int i = 0; i < 3; ++i) {
+        std::uniform_real_distribution<double> u(box.min_m[i] - 0.03, box.max_m[i] + 0.03);
+        X.translation()[i] = u(rng);
+      }
+      scene.setBodyPose(probe, X);
+      const double exact = scene.distance(link, probe).distance_m;
+      const double hull = scene.distance(link, probe, geometry::DistanceMode::HullLowerBound).distance_m;
+      if (exact >= 0.0) {
+        ++separated;
+        EXPECT_LE(hull, exact + 1e-6) << name << ", probe " << k;  // GJK's tolerance on the hull
+        lower += hull < exact - 1e-4;
+      } else {
+        EXPECT_LT(hull, 0.0) << name << ", probe " << k;
+      }
+      if (std::string(name) == "panda_link3") {
+        EXPECT_EQ(hull, exact) << "probe " << k;
+      }
+    }
+    EXPECT_GT(separated, 100) << name;
+    if (std::string(name) == "panda_link6") {
+      EXPECT_GT(lower, 0) << "the hull stands for link6 somewhere";
+    }
+  }
 }
 
 // ---- arm plans ----

@@ -66,6 +66,14 @@ MeshHull convexHullOf(const TriangleMesh& mesh);
 inline constexpr double kRobotHullVolumeExcess = 0.10;
 inline constexpr double kRobotHullMaxGap_m = 0.005;
 
+// How distances treat robot link meshes that stay BVH surfaces (those whose hull would add too
+// much, kRobotHullMaxGap_m): Exact measures the mesh; HullLowerBound measures its convex hull
+// instead, which contains the mesh: where they are separated never more than the exact distance
+// (up to GJK's tolerance, under a micrometre: a lower bound for certificates), negative wherever
+// the mesh penetrates, continuous, and GJK on one convex piece instead of a BVH traversal (the
+// Panda's link6: 1308 triangles). Collision queries always use the mesh.
+enum class DistanceMode { Exact, HullLowerBound };
+
 class CollisionScene {
  public:
   CollisionScene();
@@ -114,9 +122,9 @@ class CollisionScene {
   std::vector<CollisionPair> findCollisions(BodyId body) const;
   bool inCollision(BodyId a, BodyId b) const;
   // Ignores whether the pair is allowed.
-  DistanceResult distance(BodyId a, BodyId b) const;
+  DistanceResult distance(BodyId a, BodyId b, DistanceMode mode = DistanceMode::Exact) const;
   // Smallest signed distance from `body` to any other enabled body it may collide with.
-  DistanceResult minDistance(BodyId body) const;
+  DistanceResult minDistance(BodyId body, DistanceMode mode = DistanceMode::Exact) const;
 
  private:
   struct Impl;

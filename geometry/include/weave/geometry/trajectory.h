@@ -90,7 +90,10 @@ class ClearanceModel {
 };
 
 // A ClearanceModel over a CollisionScene: robot `robot`'s links and the `attached` bodies (each
-// with the robot link that holds it; the caller attaches them with scene.attach first). Optional
+// with the robot link that holds it; the caller attaches them with scene.attach first). Distances
+// are DistanceMode::HullLowerBound: a link mesh kept as a BVH surface is measured by its convex
+// hull (never more than its exact distance, so the certificates stay lower bounds);
+// collisionFree checks the mesh itself. Optional
 // floor bounds (x, y): collisionFree then also requires every moving body's AABB inside them, and
 // distances count the gap of that AABB to the floor's edges as one more obstacle.
 // The scene is modified (the robot's configuration) by every query: not thread-safe.
