@@ -354,7 +354,10 @@ long ipoptFactorizations() { return factorizations; }
 
 bool registerWithIpopt() {
   static std::once_flag once;
-  std::call_once(once, [] { LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id); });
+  // A process that has loaded HSL's MA27 keeps it (both are valid solvers for Ipopt).
+  std::call_once(once, [] {
+    if (!LSL_isMA27available()) LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id);
+  });
   return LSL_isMA27available() != 0;
 }
 

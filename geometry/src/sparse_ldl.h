@@ -72,7 +72,9 @@ class SparseLdl {
 };
 
 // Makes Ipopt's linear_solver "ma27" use SparseLdl (Ipopt's HSL loader, LSL_setMA27), once per
-// process. Returns false if Ipopt has no such loader (then only MUMPS is there).
+// process, unless MA27 is already there (a process that loaded HSL keeps its MA27; one that
+// loads HSL later replaces SparseLdl for every Ipopt in the process). Returns whether Ipopt has
+// an "ma27" now.
 bool registerWithIpopt();
 
 // Factorizations done through Ipopt (MA27BD calls) on this thread so far: lets tests see which
