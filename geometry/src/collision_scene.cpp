@@ -109,7 +109,6 @@ struct Extrusion {
 // object's current transform, dropped by every move) when its shape can be one.
 struct ObjectInfo {
   BodyId body = -1;
-  GeometryPtr proxy;  // the convex hull measuring a BVH robot link mesh's distances (HullLowerBound)
   enum class Source { None, Box, Cylinder, Extrusion } source = Source::None;
   std::shared_ptr<const Extrusion> extrusion;
   bool cached = false;
@@ -772,9 +771,11 @@ struct CollisionScene::Impl {
     auto positive = [&](double v) { return std::isfinite(v) && v > 0.0; };
     std::vector<GeometryPtr> pieces;
     std::vector<ObjectInfo> infos;  // one per piece
+    std::vector<GeometryPtr> proxies;  // one per piece: Body::hull_proxies' geometry, or null
     auto add = [&](GeometryPtr piece, ObjectInfo::Source source = ObjectInfo::Source::None,
                    std::shared_ptr<const Extrusion> extrusion = nullptr) {
       pieces.push_back(std::move(piece));
+      proxies.emplace_back();
       infos.emplace_back();
       infos.back().source = source;
       infos.back().extrusion = std::move(extrusion);
@@ -820,7 +821,7 @@ struct CollisionScene::Impl {
                 }
                 // Stays a BVH surface; its hull measures distances for DistanceMode::HullLowerBound.
                 add(sharedGeometry(s.mesh, MeshGeometry::Bvh, [&] { return makeBvh(*s.mesh); }));
-                infos.back().proxy = sharedGeometry(s.mesh, MeshGeometry::DistanceHull, [&]() -> GeometryPtr {
+                proxies.back() = sharedGeometry(s.mesh, MeshGeometry::DistanceHull, [&]() -> GeometryPtr {
                   try {
                     return makeConvex(convexHullOf(*s.mesh).hull);
                   } catch (const GeometryError&) {
@@ -847,7 +848,7 @@ struct CollisionScene::Impl {
     for (size_t i = 0; i < pieces.size(); ++i) {
       auto object = std::make_unique<Object>(pieces[i], b.X_WB * g.X_BG);
       std::unique_ptr<Object> proxy;
-      if (infos[i].proxy) proxy = std::make_unique<Object>(infos[i].proxy, b.X_WB * g.X_BG);
+      if (proxies[i]) proxy = std::make_unique<Object>(proxies[i], b.X_WB * g.X_BG);
       b.infos.push_back(std::make_unique<ObjectInfo>(std::move(infos[i])));
       object->setUserData(b.infos.back().get());
       if (proxy) proxy->setUserData(b.infos.back().get());

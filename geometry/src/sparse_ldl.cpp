@@ -116,6 +116,31 @@ void SparseLdl::symbolic() {
   pattern_.assign(n, 0);
 }
 
+void SparseLdl::deferOrder() {
+  // AMD's order, each index with a non-positive diagonal (dual_) deferred until its neighbours
+  // with a positive one are eliminated (sparse_ldl.h).
+  const int n = n_;
+  std::vector<int> waiting_for(n, 0);  // a dual index's neighbours not yet eliminated
+  std::vector<char> reached(n, 0);     // AMD's order has passed it
+  for (int i = 0; i < n; ++i)
+    if (dual_[i])
+      for (int p = cp_[i]; p < cp_[i + 1]; ++p) waiting_for[i] += ci_[p] != i && !dual_[ci_[p]];
+  perm_.clear();
+  perm_.reserve(n);
+  for (int i : amd_) {
+    if (dual_[i]) {
+      if (waiting_for[i] == 0) perm_.push_back(i);
+      else reached[i] = 1;
+      continue;
+    }
+    perm_.push_back(i);
+    for (int p = cp_[i]; p < cp_[i + 1]; ++p) {
+      const int j = ci_[p];
+      if (j != i && dual_[j] && --waiting_for[j] == 0 && reached[j]) perm_.push_back(j);
+    }
+  }
+}
+
 int SparseLdl::estimateFill() {
   perm_ = amd_;
   symbolic();
@@ -132,36 +157,13 @@ int SparseLdl::factorize(const double* values) {
     cx_[map_[t]] += values[t];
     if (mirror_[t] >= 0) cx_[mirror_[t]] += values[t];
   }
-  // The order: AMD's, each non-positive diagonal deferred until its positive-diagonal neighbours
-  // are eliminated (sparse_ldl.h).
-  // The same signs as the last factorization (Ipopt's iterations keep them): the same order and
-  // elimination tree.
-  std::vector<char>& dual = pending_;  // reused: whether each diagonal is not positive
-  dual.assign(n, 0);
-  for (int i = 0; i < n; ++i) dual[i] = !(cx_[diag_[i]] > 0.0);
-  if (perm_.empty() || dual != dual_) {
-    dual_ = dual;
-    std::vector<int>& count = flag_;  // remaining positive-diagonal neighbours of each dual index
-    count.assign(n, 0);
-    for (int i = 0; i < n; ++i)
-      if (dual_[i])
-        for (int p = cp_[i]; p < cp_[i + 1]; ++p) count[i] += ci_[p] != i && !dual_[ci_[p]];
-    std::vector<char>& waiting = pending_;
-    waiting.assign(n, 0);
-    perm_.clear();
-    perm_.reserve(n);
-    for (int i : amd_) {
-      if (dual_[i]) {
-        if (count[i] == 0) perm_.push_back(i);
-        else waiting[i] = 1;
-        continue;
-      }
-      perm_.push_back(i);
-      for (int p = cp_[i]; p < cp_[i + 1]; ++p) {
-        const int j = ci_[p];
-        if (j != i && dual_[j] && --count[j] == 0 && waiting[j]) perm_.push_back(j);
-      }
-    }
+  // The order depends only on which diagonals are positive; Ipopt's iterations keep those, so
+  // the order and elimination tree of the last factorization are reused.
+  signs_.resize(n);
+  for (int i = 0; i < n; ++i) signs_[i] = !(cx_[diag_[i]] > 0.0);
+  if (perm_.empty() || signs_ != dual_) {
+    dual_.swap(signs_);
+    deferOrder();
     symbolic();
   }
 

@@ -56,7 +56,8 @@ class SparseLdl {
                         double* rhs, double* work);
 
  private:
-  void symbolic();  // parent_, lnz_, lp_ and the arrays of L sized, for perm_
+  void deferOrder();  // perm_ from amd_ and dual_
+  void symbolic();    // parent_, lnz_, lp_ and the arrays of L sized, for perm_
 
   int n_ = 0;
   // Full symmetric pattern in compressed columns (both triangles, the diagonal once); map_[t] is
@@ -67,7 +68,7 @@ class SparseLdl {
   mutable std::vector<double> work_;
   std::vector<double> y_;
   std::vector<int> pattern_, flag_;
-  std::vector<char> dual_, pending_;  // the signs perm_ was made for; scratch
+  std::vector<char> dual_, signs_;  // the signs perm_ was made for; this factorization's
   bool factored_ = false;  // the last factorize succeeded
 };
 

@@ -310,8 +310,8 @@ TEST(SceneClearanceSpeed, MuchTighterThanStaticOnSmallBoxes) {
   }
 }
 
-// A box inside another gets a bound at most the other's (up to rounding): the smoother's rows
-// over a trust region then imply the certificate over the segment's own box.
+// A box inside another gets a bound at most the other's (up to rounding): the certificate over
+// a segment's own box is never looser than one over any box around it.
 TEST(SceneClearanceSpeed, NestedBoxesGiveSmallerBounds) {
   Rig rig(mobilePanda());
   SceneClearance c(rig.scene, rig.robot);
