@@ -7,6 +7,7 @@ weave_add_library(weave_geometry
     src/mesh_loader.cpp
     src/robot_model.cpp
     src/collision_scene.cpp
+    src/convex_distance.cpp
     src/upright_prism.cpp
     src/planar_motion.cpp
     src/inverse_kinematics.cpp

@@ -18,6 +18,7 @@ weave_add_test(geometry_tests
     geometry/robot_model_test.cpp
     geometry/collision_scene_test.cpp
     geometry/upright_prism_test.cpp
+    geometry/convex_distance_test.cpp
   DEPS weave_geometry fcl)
 
 weave_add_test(problem_tests

@@ -52,6 +52,7 @@
 // upright prisms colliding is exactly a negative distance.
 #include "weave/geometry/collision_scene.h"
 
+#include "convex_distance.h"
 #include "upright_prism.h"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
@@ -384,6 +385,19 @@ PairDistance pairDistance(const Object* o1, const Object* o2) {
   // otherwise). FCL's signed distance (libccd EPA) is not used: the Debian build keeps its
   // assertions and aborts the process on some box-box configurations.
   PairDistance out;
+  // Pairs with a convex polytope (robot link hulls, extruded polygon parts): weave's GJK
+  // (convex_distance.h). Pairs of primitives keep FCL, with its closed forms.
+  using Kind = gjk::ConvexShape::Kind;
+  if (const gjk::ConvexShape a = gjk::convexShapeOf(*o1), b = gjk::convexShapeOf(*o2);
+      a.kind != Kind::None && b.kind != Kind::None && (a.kind == Kind::Polytope || b.kind == Kind::Polytope)) {
+    const gjk::ConvexDistance d = gjk::convexDistance(a, o1->getTransform(), b,
+                                                      o2->getTransform(), kGjkTolerance, kTouch);
+    if (d.separated) return {d.distance_m, d.p_W_a, d.p_W_b};
+    if (contactPenetration(o1, o2, &out)) return out;
+    out.d = 0.0;  // touching
+    out.p1 = out.p2 = 0.5 * (o1->getTranslation() + o2->getTranslation());
+    return out;
+  }
   const bool ok = fclDistance(o1, o2, &out);
   if (ok && out.d > kTouch) return out;
   if (contactPenetration(o1, o2, &out)) return out;
@@ -488,7 +502,7 @@ std::pair<GeometryPtr, std::shared_ptr<const Extrusion>> extrudedConvex(const st
     const int k1 = (k + 1) % m;
     faces->insert(faces->end(), {4, 2 * k, 2 * k1, 2 * k1 + 1, 2 * k + 1});
   }
-  return {std::make_shared<fcl::Convexd>(vertices, m + 2, faces), std::move(extrusion)};
+  return {std::make_shared<gjk::SupportConvex>(vertices, m + 2, faces), std::move(extrusion)};
 }
 
 // The mesh's vertices with duplicates (within `tolerance`) merged, and its triangles over them.
@@ -609,7 +623,7 @@ GeometryPtr makeConvex(const TriangleMesh& hull) {
   auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices_m.begin(), hull.vertices_m.end());
   auto faces = std::make_shared<std::vector<int>>();
   for (const auto& t : hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-  return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.triangles.size()), faces);
+  return std::make_shared<gjk::SupportConvex>(vertices, static_cast<int>(hull.triangles.size()), faces);
 }
 
 GeometryPtr makeBvh(const TriangleMesh& mesh) {
@@ -1182,7 +1196,7 @@ DistanceResult CollisionScene::distance(BodyId a, BodyId b, DistanceMode mode) c
   return impl_->bodyDistance(a, b, std::numeric_limits<double>::infinity(), mode);
 }
 
-DistanceResult CollisionScene::minDistance(BodyId body, DistanceMode mode) const {
+DistanceResult CollisionScene::minDistance(BodyId body, DistanceMode mode, const std::vector<BodyId>& skip) const {
   const Body& b = impl_->body(body);
   DistanceResult best;
   best.a = body;
@@ -1191,7 +1205,7 @@ DistanceResult CollisionScene::minDistance(BodyId body, DistanceMode mode) const
   std::vector<std::pair<double, BodyId>> candidates;
   for (BodyId other = 0; other < numBodies(); ++other) {
     if (other == body || !impl_->bodies[other].enabled || impl_->isAllowed(body, other)) continue;
-    if (impl_->bodies[other].objects.empty()) continue;
+    if (impl_->bodies[other].objects.empty() || std::binary_search(skip.begin(), skip.end(), other)) continue;
     candidates.emplace_back(Impl::aabbDistance(b, impl_->bodies[other]), other);
   }
   std::sort(candidates.begin(), candidates.end());

@@ -123,8 +123,10 @@ class CollisionScene {
   bool inCollision(BodyId a, BodyId b) const;
   // Ignores whether the pair is allowed.
   DistanceResult distance(BodyId a, BodyId b, DistanceMode mode = DistanceMode::Exact) const;
-  // Smallest signed distance from `body` to any other enabled body it may collide with.
-  DistanceResult minDistance(BodyId body, DistanceMode mode = DistanceMode::Exact) const;
+  // Smallest signed distance from `body` to any other enabled body it may collide with, leaving
+  // out the bodies in `skip` (sorted).
+  DistanceResult minDistance(BodyId body, DistanceMode mode = DistanceMode::Exact,
+                             const std::vector<BodyId>& skip = {}) const;
 
  private:
   struct Impl;

@@ -1,0 +1,67 @@
+// Distance between two separated convex shapes by GJK (Gilbert, Johnson, Keerthi 1988), for
+// CollisionScene's pairs of convex pieces: boxes, spheres, cylinders and convex polytopes (link
+// hulls, extruded polygon parts). Internal to weave_geometry (collision_scene.cpp).
+//
+// Why not fcl::distance: on the Panda's link hulls (100-260 vertices) the smoother spends most
+// of its time in FCL's GJK (libccd), whose support function allocates and clears a visited
+// array per call and starts its edge walk at vertex 0 every time. Here a polytope's support is a
+// hill climb on its edge graph that starts from the vertex found in the previous GJK iteration,
+// without allocation. Only separated shapes are answered: touching or overlapping ones (distance
+// below `touch_m`) are reported as such and the caller asks FCL's contact query for the depth.
+//
+//   const ConvexShape a = convexShapeOf(*object_a), b = convexShapeOf(*object_b);
+//   if (a.kind != ConvexShape::Kind::None && b.kind != ConvexShape::Kind::None) {
+//     const ConvexDistance d = convexDistance(a, X_WA, b, X_WB, 1e-9, 1e-9);
+//     if (d.separated) use(d.distance_m, d.p_W_a, d.p_W_b);
+//   }
+#pragma once
+
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/narrowphase/collision_object.h>
+
+#include <memory>
+#include <vector>
+
+#include "weave/geometry/pose.h"
+
+namespace weave::geometry::gjk {
+
+// An fcl::Convexd that also keeps its vertices' neighbours (from its faces' edges) for the hill
+// climb. Every convex piece CollisionScene makes is one.
+class SupportConvex : public fcl::Convexd {
+ public:
+  // faces: FCL's layout (per face its vertex count, then its vertex indices).
+  SupportConvex(const std::shared_ptr<const std::vector<fcl::Vector3d>>& vertices, int num_faces,
+                const std::shared_ptr<const std::vector<int>>& faces);
+  // The vertex maximizing dot(v, dir_C), climbing from vertex `start` (any index).
+  int extremeVertex(const Vector3d& dir_C, int start) const;
+
+ private:
+  std::vector<int> first_;      // neighbours of vertex i: adjacent_[first_[i] .. first_[i + 1])
+  std::vector<int> adjacent_;
+};
+
+// A convex piece as GJK sees it (local frame: FCL's, centred primitives).
+struct ConvexShape {
+  enum class Kind { None, Box, Sphere, Cylinder, Polytope } kind = Kind::None;
+  Vector3d half_m = Vector3d::Zero();  // Box: half sizes; Cylinder: (radius, radius, half length)
+  double radius_m = 0.0;               // Sphere, Cylinder
+  const SupportConvex* polytope = nullptr;
+};
+
+// Kind::None for anything else (meshes, other FCL primitives, convexes not made by weave). A
+// sphere is measured exactly: GJK runs on its centre and the radius is subtracted.
+ConvexShape convexShapeOf(const fcl::CollisionObjectd& object);
+
+struct ConvexDistance {
+  bool separated = false;  // false: touching or overlapping (distance below touch_m); nothing else set
+  double distance_m = 0.0;
+  Vector3d p_W_a = Vector3d::Zero(), p_W_b = Vector3d::Zero();  // witness points, world frame
+};
+
+// Stops when the distance is known to within tolerance_m (the returned distance is the length
+// of a point of the Minkowski difference, so at most tolerance_m above the true one).
+ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
+                              const Isometry3d& X_WB, double tolerance_m, double touch_m);
+
+}  // namespace weave::geometry::gjk

@@ -1,0 +1,197 @@
+// weave's GJK distance (geometry/src/convex_distance.h) against FCL's (libccd GJK) run on the
+// same shapes: the Panda's link hulls, boxes, spheres and cylinders in random, tilted poses.
+// Separated pairs must agree in distance, the witness points must lie on their shapes and be the
+// distance apart; pairs GJK calls touching or overlapping must be within the tolerance of
+// touching or colliding for FCL. Random cases are seeded.
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "../../geometry/src/convex_distance.h"
+#include "weave/geometry/collision_scene.h"
+#include "weave/geometry/pose.h"
+#include "weave/geometry/shape.h"
+
+namespace weave::geometry {
+namespace {
+
+const std::string kPandaMeshes = WEAVE_SOURCE_DIR "/examples/robots/franka_panda/meshes/collision/";
+
+struct TestShape {
+  std::string name;
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  // Largest signed distance of a local point to the shape's bounding planes (0 on the surface).
+  std::vector<std::pair<Vector3d, double>> planes;  // polytopes: n, offset (n . p <= offset)
+  double radius_m = 0.0, half_length_m = 0.0;        // spheres, cylinders
+  Vector3d half_m = Vector3d::Zero();                // boxes
+};
+
+double surfaceResidual(const TestShape& s, const Vector3d& p) {
+  switch (s.geometry->getNodeType()) {
+    case fcl::GEOM_BOX: return (p.cwiseAbs() - s.half_m).maxCoeff();
+    case fcl::GEOM_SPHERE: return p.norm() - s.radius_m;
+    case fcl::GEOM_CYLINDER: return std::max(std::hypot(p.x(), p.y()) - s.radius_m, std::abs(p.z()) - s.half_length_m);
+    default: {
+      double r = -std::numeric_limits<double>::infinity();
+      for (const auto& [n, offset] : s.planes) r = std::max(r, n.dot(p) - offset);
+      return r;
+    }
+  }
+}
+
+TestShape hullOf(const std::string& file) {
+  const MeshHull h = convexHullOf(*loadMesh(kPandaMeshes + file));
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(h.hull.vertices_m.begin(), h.hull.vertices_m.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  TestShape s;
+  s.name = file;
+  for (const auto& t : h.hull.triangles) {
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+    const Vector3d &a = h.hull.vertices_m[t[0]], &b = h.hull.vertices_m[t[1]], &c = h.hull.vertices_m[t[2]];
+    const Vector3d n = (b - a).cross(c - a);
+    if (n.norm() > 1e-12) s.planes.emplace_back(n.normalized(), n.normalized().dot(a));
+  }
+  s.geometry = std::make_shared<gjk::SupportConvex>(vertices, static_cast<int>(h.hull.triangles.size()), faces);
+  return s;
+}
+
+std::vector<TestShape> shapes() {
+  std::vector<TestShape> out;
+  for (const char* f : {"link1.obj", "link4.obj", "link6.obj", "link7.obj", "hand.obj", "finger.obj"})
+    out.push_back(hullOf(f));
+  TestShape box;
+  box.name = "box";
+  box.half_m = Vector3d(0.1, 0.04, 0.25);
+  box.geometry = std::make_shared<fcl::Boxd>(0.2, 0.08, 0.5);
+  out.push_back(box);
+  TestShape sphere;
+  sphere.name = "sphere";
+  sphere.radius_m = 0.06;
+  sphere.geometry = std::make_shared<fcl::Sphered>(0.06);
+  out.push_back(sphere);
+  TestShape cylinder;
+  cylinder.name = "cylinder";
+  cylinder.radius_m = 0.05;
+  cylinder.half_length_m = 0.15;
+  cylinder.geometry = std::make_shared<fcl::Cylinderd>(0.05, 0.3);
+  out.push_back(cylinder);
+  return out;
+}
+
+Isometry3d randomPose(std::mt19937& rng, double spread_m) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return poseFromXyzRpy({spread_m * u(rng), spread_m * u(rng), spread_m * u(rng)},
+                        {M_PI * u(rng), M_PI * u(rng), M_PI * u(rng)});
+}
+
+double fclDistance(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = true;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-9;
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  return result.min_distance;
+}
+
+bool fclCollide(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(&a, &b, request, result);
+  return result.isCollision();
+}
+
+TEST(ConvexDistance, AgreesWithFclOnHullsAndPrimitives) {
+  const std::vector<TestShape> all = shapes();
+  std::mt19937 rng(2026);
+  int separated = 0, close = 0, overlapping = 0;
+  for (int k = 0; k < 6000; ++k) {
+    const TestShape& sa = all[k % all.size()];
+    const TestShape& sb = all[(k / all.size()) % all.size()];
+    const Isometry3d X_WA = randomPose(rng, 0.05), X_WB = randomPose(rng, 0.25);
+    fcl::CollisionObjectd oa(sa.geometry, X_WA), ob(sb.geometry, X_WB);
+    const gjk::ConvexShape ga = gjk::convexShapeOf(oa), gb = gjk::convexShapeOf(ob);
+    ASSERT_NE(ga.kind, gjk::ConvexShape::Kind::None) << sa.name;
+    ASSERT_NE(gb.kind, gjk::ConvexShape::Kind::None) << sb.name;
+    const gjk::ConvexDistance d = gjk::convexDistance(ga, X_WA, gb, X_WB, 1e-9, 1e-9);
+    const std::string what = "case " + std::to_string(k) + ": " + sa.name + " / " + sb.name;
+    if (!d.separated) {
+      ++overlapping;
+      EXPECT_TRUE(fclCollide(oa, ob) || fclDistance(oa, ob) < 1e-7) << what;
+      continue;
+    }
+    ++separated;
+    if (d.distance_m < 0.01) ++close;
+    const double reference = fclDistance(oa, ob);
+    // libccd stops at its own tolerance on curved shapes: within 1e-6 there, exact on polytopes.
+    EXPECT_NEAR(d.distance_m, reference, 1e-6) << what;
+    EXPECT_FALSE(fclCollide(oa, ob)) << what;
+    EXPECT_NEAR((d.p_W_a - d.p_W_b).norm(), d.distance_m, 1e-9) << what;
+    EXPECT_NEAR(surfaceResidual(sa, X_WA.inverse() * d.p_W_a), 0.0, 1e-7) << what;
+    EXPECT_NEAR(surfaceResidual(sb, X_WB.inverse() * d.p_W_b), 0.0, 1e-7) << what;
+  }
+  EXPECT_GT(separated, 2000);
+  EXPECT_GT(close, 50);
+  EXPECT_GT(overlapping, 500);
+}
+
+// Close to touching, where the smoother's rows live: a pair pushed apart along FCL's witness
+// direction to 0.5-5 mm.
+TEST(ConvexDistance, AgreesWithFclNearContact) {
+  const std::vector<TestShape> all = shapes();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> gap(0.0005, 0.005);
+  int tested = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const TestShape& sa = all[k % all.size()];
+    const TestShape& sb = all[(k / all.size()) % all.size()];
+    const Isometry3d X_WA = randomPose(rng, 0.05);
+    Isometry3d X_WB = randomPose(rng, 0.25);
+    fcl::CollisionObjectd oa(sa.geometry, X_WA), ob(sb.geometry, X_WB);
+    const gjk::ConvexShape ga = gjk::convexShapeOf(oa), gb = gjk::convexShapeOf(ob);
+    const gjk::ConvexDistance far = gjk::convexDistance(ga, X_WA, gb, X_WB, 1e-9, 1e-9);
+    if (!far.separated || far.distance_m < 0.01) continue;
+    // Translate B towards A to leave a small gap.
+    const double g = gap(rng);
+    X_WB.translation() -= (far.distance_m - g) * (far.p_W_b - far.p_W_a).normalized();
+    ob.setTransform(X_WB);
+    const gjk::ConvexDistance d = gjk::convexDistance(ga, X_WA, gb, X_WB, 1e-9, 1e-9);
+    const std::string what = "case " + std::to_string(k) + ": " + sa.name + " / " + sb.name;
+    ASSERT_TRUE(d.separated) << what;
+    EXPECT_LE(d.distance_m, g + 1e-9) << what;  // the old witnesses are still that close
+    EXPECT_NEAR(d.distance_m, fclDistance(oa, ob), 1e-6) << what;
+    EXPECT_NEAR(surfaceResidual(sa, X_WA.inverse() * d.p_W_a), 0.0, 1e-7) << what;
+    EXPECT_NEAR(surfaceResidual(sb, X_WB.inverse() * d.p_W_b), 0.0, 1e-7) << what;
+    ++tested;
+  }
+  EXPECT_GT(tested, 1000);
+}
+
+// The hill climb finds the true extreme vertex from any start.
+TEST(ConvexDistance, HillClimbFindsTheExtremeVertex) {
+  const TestShape s = hullOf("link6.obj");
+  const auto& poly = static_cast<const gjk::SupportConvex&>(*s.geometry);
+  const std::vector<fcl::Vector3d>& V = poly.getVertices();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_int_distribution<int> start(0, static_cast<int>(V.size()) - 1);
+  for (int k = 0; k < 2000; ++k) {
+    const Vector3d dir(n(rng), n(rng), n(rng));
+    double best = -std::numeric_limits<double>::infinity();
+    for (const auto& v : V) best = std::max(best, dir.dot(v));
+    EXPECT_DOUBLE_EQ(dir.dot(V[poly.extremeVertex(dir, start(rng))]), best) << "direction " << k;
+  }
+}
+
+}  // namespace
+}  // namespace weave::geometry
