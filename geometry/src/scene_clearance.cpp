@@ -59,6 +59,16 @@ Eigen::VectorXd ClearanceModel::pointSpeedBoundIn(int body, const Eigen::VectorX
   return pointSpeedBound(body);
 }
 
+void ClearanceModel::distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
+                                 Eigen::MatrixXd* G) const {
+  distances(q, d, G);
+  for (Eigen::Index k = 0; k < d.size(); ++k)
+    if (!wanted[static_cast<std::size_t>(k)]) {
+      d[k] = std::numeric_limits<double>::quiet_NaN();
+      if (G) G->row(k).setZero();
+    }
+}
+
 double ClearanceModel::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
   const Eigen::VectorXd L = pointSpeedBoundIn(body, a.cwiseMin(b), a.cwiseMax(b));
   return (L.array() * (b - a).array().abs()).sum();
@@ -107,14 +117,14 @@ Eigen::VectorXd SceneClearance::speedBound(const RobotModel& m, int link, double
   return L;
 }
 
-Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
+Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int term, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const {
   const int n = model_.numDofs();
-  if (body < 0 || body >= numBodies())
-    throw GeometryError("SceneClearance::pointSpeedBoundIn: no moving body " + std::to_string(body));
+  if (term < 0 || term >= numTerms())
+    throw GeometryError("SceneClearance::pointSpeedBoundIn: no clearance term " + std::to_string(term));
   if (lo.size() != n || hi.size() != n)
     throw GeometryError("SceneClearance::pointSpeedBoundIn: box of " + std::to_string(lo.size()) + " and " +
                         std::to_string(hi.size()) + " entries, expected " + std::to_string(n));
-  const Moving& mv = bodies_[body];
+  const TermData& t = terms_[term];
   // Centre c and half widths h; a dof without a finite interval gets h = inf (its terms fall
   // back to the static bound) and any finite centre.
   Eigen::VectorXd c = Eigen::VectorXd::Zero(n), h(n);
@@ -130,6 +140,8 @@ Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int body, const Eigen::VectorX
       h[d] = std::numeric_limits<double>::infinity();
     }
   }
+  const Moving& ma = bodies_[t.body_a];
+  if (t.body_b < 0 && ma.chain.empty()) return t.L;
   // The distances below do not depend on the planar base's pose (a rigid motion that keeps the
   // base's z axis vertical through (x, y)): evaluate at the origin.
   if (planar_) c.head<3>().setZero();
@@ -137,20 +149,36 @@ Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int body, const Eigen::VectorX
     fk_q_ = c;
     fk_X_WL_ = model_.forwardKinematics(c);
   }
-  Eigen::VectorXd L = mv.L;
-  if (mv.chain.empty()) return L;
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(n);
+  if (t.body_b >= 0) {  // two bodies: their motion relative to the common link
+    addChainBoundIn(ma, t.below_a, h, L, nullptr);
+    addChainBoundIn(bodies_[t.body_b], t.below_b, h, L, nullptr);
+    return L;
+  }
+  double theta_m = ma.L.size() > 2 && planar_ ? ma.L[2] : 0.0;
+  addChainBoundIn(ma, ma.chain.size(), h, L, planar_ ? &theta_m : nullptr);
+  if (planar_) {
+    L[0] = ma.L[0];  // translation: 1 per m (speedBound)
+    L[1] = ma.L[1];
+    L[2] = theta_m;
+  }
+  return L;
+}
+
+void SceneClearance::addChainBoundIn(const Moving& mv, std::size_t below, const Eigen::VectorXd& h, Eigen::VectorXd& L,
+                                     double* theta_m) const {
   // From the link towards the root, for each ball: the distance of its centre from joint j's axis
   // depends only on the joints after j (distal of it), and the centre moves relative to j's frame
   // over the box by at most `growth_m`, the sum of the bounds found for the joints after j times
   // their half widths (each holds at every configuration of the box, so on the straight path from
   // c to any of them). Distance to an axis is 1-Lipschitz: every point of the body is within the
-  // radius of that bound. Each joint keeps the least of its static term and each ball's.
-  std::vector<double> term(mv.chain.size(), std::numeric_limits<double>::infinity());
-  double theta_m = mv.L.size() > 2 && planar_ ? mv.L[2] : 0.0;
+  // radius of that bound. Each joint keeps the least of its static term and each ball's. The
+  // first `below` joints only need the joints after them: the same terms as for the whole chain.
+  std::vector<double> term(below, std::numeric_limits<double>::infinity());
   for (const auto& [p_LC, r_m] : mv.balls_L) {
     const Vector3d c_W = fk_X_WL_[mv.link] * p_LC;
     double growth_m = 0.0;
-    for (std::size_t i = 0; i < mv.chain.size(); ++i) {
+    for (std::size_t i = 0; i < below; ++i) {
       const ChainJoint& cj = mv.chain[i];
       double centre_speed = 1.0;  // prismatic: per unit of the joint's value
       if (!cj.prismatic) {
@@ -166,24 +194,17 @@ Eigen::VectorXd SceneClearance::pointSpeedBoundIn(int body, const Eigen::VectorX
         growth_m = std::isfinite(dh) ? growth_m + cj.scale * centre_speed * dh : std::numeric_limits<double>::infinity();
     }
     // A planar base's rotation: the distance from its z axis (through the origin at c).
-    if (planar_) theta_m = std::min(theta_m, c_W.head<2>().norm() + growth_m + r_m);
+    if (theta_m) *theta_m = std::min(*theta_m, c_W.head<2>().norm() + growth_m + r_m);
   }
-  L.setZero();
-  for (std::size_t i = 0; i < mv.chain.size(); ++i) {
+  for (std::size_t i = 0; i < below; ++i) {
     const ChainJoint& cj = mv.chain[i];
     L[cj.column] += cj.prismatic ? cj.scale : std::min(cj.scale * cj.reach_m, term[i]);
   }
-  if (planar_) {
-    L[0] = mv.L[0];  // translation: 1 per m (speedBound)
-    L[1] = mv.L[1];
-    L[2] = theta_m;
-  }
-  return L;
 }
 
-double SceneClearance::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
-  const Eigen::VectorXd L = pointSpeedBoundIn(body, a.cwiseMin(b), a.cwiseMax(b));
-  if (!planar_) return (L.array() * (b - a).array().abs()).sum();
+double SceneClearance::segmentMotionBound(int term, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  const Eigen::VectorXd L = pointSpeedBoundIn(term, a.cwiseMin(b), a.cwiseMax(b));
+  if (!planar_ || terms_[term].body_b >= 0) return (L.array() * (b - a).array().abs()).sum();
   // speedBound adds exactly 1 to L_0 and L_1 for the base's translation; anything above 1 is
   // another contribution and keeps its per-dof term.
   const double dx = b[0] - a[0], dy = b[1] - a[1];
@@ -239,6 +260,42 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
     add(b, link, nullptr);
   }
   scene.setRobotConfiguration(robot, q0);
+  for (const Moving& mv : bodies_) moving_ids_.push_back(mv.id);
+  std::sort(moving_ids_.begin(), moving_ids_.end());
+  for (int k = 0; k < numMovingBodies(); ++k) {
+    TermData t;
+    t.what = {bodies_[k].id, -1, -1};
+    t.body_a = k;
+    t.below_a = bodies_[k].chain.size();
+    t.L = bodies_[k].L;
+    terms_.push_back(t);
+  }
+  // Pairs: the chains (link first) share their joints above the common link, a suffix of both.
+  for (int i = 0; i < numMovingBodies(); ++i)
+    for (int k = i + 1; k < numMovingBodies(); ++k) {
+      const Moving &a = bodies_[i], &b = bodies_[k];
+      if (scene.isCollisionAllowed(a.id, b.id)) continue;
+      std::size_t shared = 0;
+      while (shared < a.chain.size() && shared < b.chain.size() &&
+             a.chain[a.chain.size() - 1 - shared].joint == b.chain[b.chain.size() - 1 - shared].joint)
+        ++shared;
+      TermData t;
+      t.body_a = i;
+      t.body_b = k;
+      t.below_a = a.chain.size() - shared;
+      t.below_b = b.chain.size() - shared;
+      // The common link: the child of the last shared joint (the root link when none is shared).
+      int common = a.link;
+      if (shared > 0) common = model_.joints()[a.chain[a.chain.size() - shared].joint].child_link;
+      else
+        while (model_.links()[common].parent_joint >= 0) common = model_.joints()[model_.links()[common].parent_joint].parent_link;
+      t.what = {a.id, b.id, common};
+      t.L = Eigen::VectorXd::Zero(model_.numDofs());
+      for (const auto& [mv, below] : {std::pair{&a, t.below_a}, std::pair{&b, t.below_b}})
+        for (std::size_t j = 0; j < below; ++j)
+          t.L[mv->chain[j].column] += mv->chain[j].scale * mv->chain[j].reach_m;
+      terms_.push_back(t);
+    }
 }
 
 void SceneClearance::setFloorBounds(const Vector2d& floor_min_m, const Vector2d& floor_max_m) {
@@ -280,19 +337,30 @@ Eigen::RowVectorXd SceneClearance::centralDifferences(const Eigen::VectorXd& q, 
 }
 
 void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const {
+  distancesOf(q, std::vector<char>(terms_.size(), 1), d, G);
+}
+
+void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
+                                 Eigen::MatrixXd* G) const {
   const int n = model_.numDofs();
+  if (wanted.size() != terms_.size())
+    throw GeometryError("SceneClearance::distancesOf: " + std::to_string(wanted.size()) + " flags for " +
+                        std::to_string(terms_.size()) + " terms");
   scene_.setRobotConfiguration(robot_, q);
-  d.resize(numBodies());
-  if (G) G->setZero(numBodies(), n);
-  for (int k = 0; k < numBodies(); ++k) {
-    const Moving& mv = bodies_[k];
-    DistanceResult r = scene_.minDistance(mv.id, DistanceMode::HullLowerBound);
+  d.setConstant(numTerms(), std::numeric_limits<double>::quiet_NaN());
+  if (G) G->setZero(numTerms(), n);
+  for (int k = 0; k < numTerms(); ++k) {
+    if (!wanted[k]) continue;
+    const TermData& t = terms_[k];
+    const Moving& mv = bodies_[t.body_a];
+    const DistanceResult r = t.body_b < 0 ? scene_.minDistance(mv.id, DistanceMode::HullLowerBound, moving_ids_)
+                                          : scene_.distance(mv.id, bodies_[t.body_b].id, DistanceMode::HullLowerBound);
     d[k] = r.distance_m;
     // The floor's edges count as obstacles: the gap of the body's bounds to them (as 1-Lipschitz
     // in the body's point positions as a distance). Gradient by central differences. The gap of
     // the body's bounding ball is a lower bound of it: where that is at least d, the floor is not
     // the closest and the exact bounds (of a mesh: every vertex) are not needed.
-    if (has_floor_ && floorGapLowerBound(mv) < d[k]) {
+    if (t.body_b < 0 && has_floor_ && floorGapLowerBound(mv) < d[k]) {
       const double gap = floorGap(mv.id);
       if (gap < d[k]) {
         d[k] = gap;
@@ -307,7 +375,7 @@ void SceneClearance::distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eig
       other = r.a;
       std::swap(p_a, p_b);
     }
-    // Moving body k along n increases the distance: n points from the other body to k when
+    // Moving body a along n increases the distance: n points from the other body to a when
     // separated, the other way when penetrating (witnesses are then the deepest points).
     Vector3d normal = p_a - p_b;
     const double len = normal.norm();

@@ -42,9 +42,11 @@ Eigen::VectorXd weightsFor(const SmoothingOptions& o, int n) {
   return o.dof_weights;
 }
 
-Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& q, Eigen::MatrixXd* G) {
+Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& q, Eigen::MatrixXd* G,
+                                const std::vector<char>* wanted = nullptr) {
   Eigen::VectorXd d;
-  m.distances(q, d, G);
+  if (wanted) m.distancesOf(q, *wanted, d, G);
+  else m.distances(q, d, G);
   for (Eigen::Index k = 0; k < d.size(); ++k)
     if (d[k] > kCap_m) {
       d[k] = kCap_m;
@@ -53,18 +55,9 @@ Eigen::VectorXd cappedDistances(const ClearanceModel& m, const Eigen::VectorXd& 
   return d;
 }
 
-// The certificate of a segment for every body: min_k (d_k(a) + d_k(b) - delta_k) / 2, with delta_k
-// the model's segmentMotionBound.
-double segmentBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
-                    const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double c = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < m.numBodies(); ++k) c = std::min(c, 0.5 * (da[k] + db[k] - m.segmentMotionBound(k, a, b)));
-  return c;
-}
-
 double maxDelta(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double d = 0.0;
-  for (int k = 0; k < m.numBodies(); ++k) d = std::max(d, m.segmentMotionBound(k, a, b));
+  for (int k = 0; k < m.numTerms(); ++k) d = std::max(d, m.segmentMotionBound(k, a, b));
   return d;
 }
 
@@ -88,31 +81,55 @@ Sample sample(const ClearanceModel& m, const Eigen::VectorXd& q) { return {q, ca
 //   below `enough`.
 // - a measure (`enough` infinite): pieces are halved until their bound is within
 //   min(closest / 2, kCertifyPiece_m / 2) of the closest state sampled so far (`closest`, shared
-//   over a path; the true clearance is at most it), or no body point moves more than
+//   over a path; the true clearance is at most it), or no term's distance changes by more than
 //   kCertifyPiece_m along them.
+// Per term: a term whose bound on a piece reaches the target is done there (its bound holds on
+// every part of the piece), so a piece's halves carry, and its midpoint queries, only the terms
+// still below it. An arm has dozens of terms (pairs of links) and one or two near the target.
 double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& b, double enough, double& closest) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const bool test = enough < kInf;
   closest = std::min({closest, minOf(a.d), minOf(b.d)});
   if (test && closest < enough) return closest;
+  const int K = m.numTerms();
   double c = kInf;
-  std::vector<std::pair<Sample, Sample>> stack;
-  stack.emplace_back(a, b);
+  struct Piece {
+    Sample l, r;
+    std::vector<int> terms;  // known at both ends
+  };
+  std::vector<Piece> stack;
+  stack.push_back({a, b, {}});
+  for (int k = 0; k < K; ++k) stack.back().terms.push_back(k);
+  std::vector<char> wanted(static_cast<std::size_t>(K));
   while (!stack.empty()) {
-    auto [l, r] = std::move(stack.back());
+    Piece p = std::move(stack.back());
     stack.pop_back();
-    const double bound = segmentBound(m, l.d, r.d, l.q, r.q);
     const double slack = std::clamp(0.5 * closest, 0.0, 0.5 * kCertifyPiece_m);
-    if (bound >= (test ? enough : closest - slack) || maxDelta(m, l.q, r.q) <= kCertifyPiece_m) {
-      c = std::min(c, bound);
-      if (c < enough && test) return c;
+    const double target = test ? enough : closest - slack;
+    std::vector<int> open;
+    double open_bound = kInf;
+    for (int k : p.terms) {
+      const double bound = 0.5 * (p.l.d[k] + p.r.d[k] - m.segmentMotionBound(k, p.l.q, p.r.q));
+      if (bound >= target) c = std::min(c, bound);
+      else {
+        open.push_back(k);
+        open_bound = std::min(open_bound, bound);
+      }
+    }
+    if (open.empty()) continue;
+    if (maxDelta(m, p.l.q, p.r.q) <= kCertifyPiece_m) {
+      c = std::min(c, open_bound);
+      if (test) return c;  // below enough
       continue;
     }
-    Sample mid = sample(m, 0.5 * (l.q + r.q));
-    closest = std::min(closest, minOf(mid.d));
+    std::fill(wanted.begin(), wanted.end(), 0);
+    for (int k : open) wanted[k] = 1;
+    const Eigen::VectorXd q_mid = 0.5 * (p.l.q + p.r.q);
+    Sample mid{q_mid, cappedDistances(m, q_mid, nullptr, &wanted)};
+    for (int k : open) closest = std::min(closest, mid.d[k]);
     if (test && closest < enough) return closest;
-    stack.emplace_back(mid, std::move(r));
-    stack.emplace_back(std::move(l), std::move(mid));
+    stack.push_back({mid, std::move(p.r), open});
+    stack.push_back({std::move(p.l), std::move(mid), std::move(open)});
   }
   return c;
 }
@@ -126,11 +143,15 @@ double certifiedClearanceOf(const ClearanceModel& m, const std::vector<Sample>& 
   return c;
 }
 
-// The certificate of every row (segment i, body k) at i * K + k: (d_k(q_i) + d_k(q_{i+1}) -
-// delta_k) / 2 with delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}|.
+// The certificate of every row (segment i, term k) at i * K + k: (d_k(q_i) + d_k(q_{i+1}) -
+// delta_k) / 2 with delta_k the model's segmentMotionBound, compared with `need` (one per row):
+// a row whose per-dof sum with the static speeds (at most the certificate, at no kinematics
+// cost) already reaches its need gets that value instead. So each entry is >= need exactly
+// when the certificate is.
 // The distances at the waypoints are left in `samples` when given (for certifiedClearance).
-std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, std::vector<Sample>* samples = nullptr) {
-  const int K = m.numBodies();
+std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, const std::vector<double>& need,
+                                    std::vector<Sample>* samples = nullptr) {
+  const int K = m.numTerms();
   std::vector<Eigen::VectorXd> d;
   for (const Eigen::VectorXd& q : path) d.push_back(cappedDistances(m, q, nullptr));
   if (samples) {
@@ -139,11 +160,15 @@ std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, s
   }
   std::vector<double> out;
   for (std::size_t i = 0; i + 1 < path.size(); ++i)
-    for (int k = 0; k < K; ++k) out.push_back(0.5 * (d[i][k] + d[i + 1][k] - m.segmentMotionBound(k, path[i], path[i + 1])));
+    for (int k = 0; k < K; ++k) {
+      const double sum = 0.5 * (d[i][k] + d[i + 1][k]);
+      const double fast = sum - 0.5 * (m.pointSpeedBound(k).array() * (path[i + 1] - path[i]).array().abs()).sum();
+      out.push_back(fast >= need[out.size()] ? fast : sum - 0.5 * m.segmentMotionBound(k, path[i], path[i + 1]));
+    }
   return out;
 }
 
-// The margin each row (segment i, body k, at i * K + k) keeps: `margin`, except on the first and
+// The margin each row (segment i, term k, at i * K + k) keeps: `margin`, except on the first and
 // last segment where an end's own clearance is below twice the margin: half of it there. A row's
 // certificate is at most the smaller clearance of its two ends (the bound is 1-Lipschitz), so a
 // row at an end closer than the margin could never hold; half of the end's clearance can, with a
@@ -165,7 +190,7 @@ std::vector<double> rowMargins(const Eigen::VectorXd& d_start, const Eigen::Vect
 double rowBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
                 const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   double c = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < m.numBodies(); ++k)
+  for (int k = 0; k < m.numTerms(); ++k)
     c = std::min(c, 0.5 * (da[k] + db[k] - (m.pointSpeedBound(k).array() * (b - a).array().abs()).sum()));
   return c;
 }
@@ -182,13 +207,13 @@ constexpr int kStallWindow = 10;
 // least one clearance row, per dof j a slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear
 // constraints), so that delta_k = sum_j L_kj t_ij is linear and smooth: |x| itself has a kink
 // where a dof stops moving, on which Ipopt cycles. Constraints: the clearance rows (segment i,
-// body k) of the active set, then the slack rows.
+// term k) of the active set, then the slack rows.
 //
 // The active set: a row whose certificate on the warm start exceeds the margin by a wide band
 // cannot bind near it, so it is left out of the NLP (with its segment's slacks, and the distance
 // queries of waypoints no active row needs). Every candidate (the solution, a best feasible
 // iterate) is checked against all rows (fullWorst); smoothPath adds the violated rows and solves
-// again, so what is returned keeps the margin on every segment and body, as with all rows.
+// again, so what is returned keeps the margin on every segment and term, as with all rows.
 class SmoothingNlp : public Ipopt::TNLP {
   // How dof j's motion |q_{i+1,j} - q_{i,j}| on segment i enters the clearance rows: a slack
   // (slack >= 0: its index; rows t - dq >= 0, t + dq >= 0), or, where the warm start moves the
@@ -205,7 +230,7 @@ class SmoothingNlp : public Ipopt::TNLP {
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
                const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
       : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
-        K_(model.numBodies()), deadline_(deadline), row_margin_(row_margin), active_(active),
+        K_(model.numTerms()), deadline_(deadline), row_margin_(row_margin), active_(active),
         stall_after_(o.stall_iterations), progress_window_(o.progress_iterations), progress_tol_(o.progress_tolerance) {
     const double M = N_ - 1;
     for (int j = 0; j < n_; ++j) {
@@ -213,6 +238,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       ca_.push_back(o.acceleration_weight * M * M * M * W[j] * W[j]);
     }
     need_.assign(N_, 0);
+    terms_at_.assign(N_, std::vector<char>(K_, 0));
     move_of_.assign(static_cast<std::size_t>((N_ - 1) * n_), -1);
     int slacks = 0, move_rows = 0;
     for (int i = 0; i + 1 < N_; ++i)
@@ -220,6 +246,7 @@ class SmoothingNlp : public Ipopt::TNLP {
         if (active_[i * K_ + k]) {
           rows_.emplace_back(i, k);
           need_[i] = need_[i + 1] = 1;
+          terms_at_[i][k] = terms_at_[i + 1][k] = 1;
           if (move_of_[i * n_] >= 0) continue;
           for (int j = 0; j < n_; ++j) {
             const double dq = q_[i + 1][j] - q_[i][j];
@@ -323,8 +350,14 @@ class SmoothingNlp : public Ipopt::TNLP {
       double dl = 0.0;
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
       g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
-      // The certificate itself, with |dq| for the slack: what decides feasibility below.
-      worst = std::min(worst, 0.5 * (D_[i][k] + D_[i + 1][k] - trueDelta(k, i)) - row_margin_[i * K_ + k]);
+      // The certificate itself, with |dq| for the slack: what decides feasibility below (only its
+      // sign is used). The per-dof sum with the static L is at least the certificate's bound, so
+      // where it already keeps the margin the certificate does too, without its kinematics.
+      if (worst < 0.0) continue;
+      double dq_sum = 0.0;
+      for (int j = 0; j < n_; ++j) dq_sum += L[j] * std::abs(q_[i + 1][j] - q_[i][j]);
+      const double base = 0.5 * (D_[i][k] + D_[i + 1][k]) - row_margin_[i * K_ + k];
+      if (base - 0.5 * dq_sum < 0.0) worst = std::min(worst, base - 0.5 * trueDelta(k, i));
     }
     for (const Move& mv : moves_) {
       const double dq = q_[mv.i + 1][mv.j] - q_[mv.i][mv.j];
@@ -475,7 +508,7 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
   bool interior(int i) const { return i > 0 && i < N_ - 1; }
 
-  // The certificate's motion bound of body k on segment i (at most the rows' per-dof sum).
+  // The certificate's motion bound of term k on segment i (at most the rows' per-dof sum).
   double trueDelta(int k, int i) const { return m_.segmentMotionBound(k, q_[i], q_[i + 1]); }
 
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
@@ -483,11 +516,28 @@ class SmoothingNlp : public Ipopt::TNLP {
   // (evaluate) at the waypoints the active rows need, the others are queried here.
   double fullWorst(const Path& q) const {
     std::vector<Eigen::VectorXd> d(N_);
-    for (int i = 0; i < N_; ++i) d[i] = need_[i] || !interior(i) ? D_[i] : cappedDistances(m_, q[i], nullptr);
+    for (int i = 0; i < N_; ++i) {
+      if (!interior(i)) {
+        d[i] = D_[i];
+        continue;
+      }
+      // The terms no active row needs here (at a waypoint without any: all of them).
+      std::vector<char> rest(K_);
+      for (int k = 0; k < K_; ++k) rest[k] = !need_[i] || !terms_at_[i][k];
+      d[i] = cappedDistances(m_, q[i], nullptr, &rest);
+      if (need_[i])
+        for (int k = 0; k < K_; ++k)
+          if (!rest[k]) d[i][k] = D_[i][k];
+    }
+    // Only the sign is used: rows the static per-dof sum already clears skip the kinematics.
     double worst = std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < N_; ++i)
-      for (int k = 0; k < K_; ++k)
-        worst = std::min(worst, 0.5 * (d[i][k] + d[i + 1][k] - trueDelta(k, i)) - row_margin_[i * K_ + k]);
+      for (int k = 0; k < K_; ++k) {
+        const double base = 0.5 * (d[i][k] + d[i + 1][k]) - row_margin_[i * K_ + k];
+        const double fast =
+            base - 0.5 * (m_.pointSpeedBound(k).array() * (q[i + 1] - q[i]).array().abs()).sum();
+        worst = std::min(worst, fast >= 0.0 ? fast : base - 0.5 * m_.segmentMotionBound(k, q[i], q[i + 1]));
+      }
     return worst;
   }
 
@@ -513,7 +563,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     if (evaluated_) return true;
     try {
       for (int i = 1; i + 1 < N_; ++i)
-        if (need_[i]) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
+        if (need_[i]) D_[i] = cappedDistances(m_, q_[i], &G_[i], &terms_at_[i]);
     } catch (const std::exception& e) {
       error_ = e.what();
       return false;
@@ -554,8 +604,9 @@ class SmoothingNlp : public Ipopt::TNLP {
   std::vector<Eigen::MatrixXd> G_;
   std::map<std::pair<int, int>, double> hess_;  // lower triangle
   std::vector<char> active_;                       // row (i, k) at i * K + k is in the NLP
-  std::vector<std::pair<int, int>> rows_;          // the active rows (segment, body), in order
+  std::vector<std::pair<int, int>> rows_;          // the active rows (segment, term), in order
   std::vector<char> need_;                         // waypoint i is needed by an active row
+  std::vector<std::vector<char>> terms_at_;        // [i][k]: an active row needs term k at waypoint i
   std::vector<Move> moves_;                        // (segment, dof) of the segments with active rows
   std::vector<int> move_of_;                       // (i, j) at i * n + j: index in moves_, or -1
   int num_move_rows_ = 0;
@@ -835,9 +886,10 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
                    static_cast<int>(warm.size()) - 1, o.margin_m);
     std::vector<char> active;
     {
-      const std::vector<double> cert = rowCertificates(model, warm);
-      for (std::size_t row = 0; row < cert.size(); ++row)
-        active.push_back(!(cert[row] >= row_margin[row] + o.active_band_m));
+      std::vector<double> need = row_margin;
+      for (double& x : need) x += o.active_band_m;
+      const std::vector<double> cert = rowCertificates(model, warm, need);
+      for (std::size_t row = 0; row < cert.size(); ++row) active.push_back(!(cert[row] >= need[row]));
     }
     // The warm start keeps the margin (half an end's clearance where that end is closer, as the
     // rows ask), sampled every 5 mm of body motion: only then is a longer result worse than it (a
@@ -895,7 +947,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     }
     if (!candidate) break;
     // Every row at the candidate, active or not: the violated ones join the active set.
-    const std::vector<double> cert = rowCertificates(model, *candidate, &candidate_samples);
+    const std::vector<double> cert = rowCertificates(model, *candidate, row_margin, &candidate_samples);
     bool grown = false;
     for (std::size_t row = 0; row < cert.size(); ++row)
       if (cert[row] < row_margin[row] && !active[row]) active[row] = grown = true;

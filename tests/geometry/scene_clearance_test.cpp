@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <type_traits>
@@ -61,6 +62,13 @@ struct BodyPoints {
   std::vector<Vector3d> p_L;
 };
 
+// The points of a clearance term's bodies (one against the world, or two) and the frame the
+// term's bound is for.
+struct TermPoints {
+  std::vector<BodyPoints> bodies;
+  int frame_link = -1;
+};
+
 // A robot in a scene, with boxes it holds; the points of every SceneClearance body.
 struct Rig {
   RobotModel model;
@@ -85,13 +93,15 @@ struct Rig {
     attached_points.push_back(bp);
   }
 
-  // Per SceneClearance body: every vertex of its geometry and points inside it (the bounds are for
-// the body's points; a link frame's origin need not be one, e.g. for a carried box).
-  std::vector<BodyPoints> points(const SceneClearance& c) const {
-    std::vector<BodyPoints> out;
+  // Per moving body of the SceneClearance (by body id): every vertex of its geometry and points
+  // inside it (the bounds are for the body's points; a link frame's origin need not be one, e.g.
+  // for a carried box).
+  std::map<BodyId, BodyPoints> movingPoints(const SceneClearance& c) const {
+    std::map<BodyId, BodyPoints> out;
     const std::vector<BodyId>& links = scene.robotBodies(robot);
-    for (int k = 0; k < c.numBodies(); ++k) {
-      const BodyId b = c.body(k);
+    for (int k = 0; k < c.numTerms(); ++k) {
+      const BodyId b = c.term(k).a;
+      if (c.term(k).b >= 0) continue;  // the terms against the world name every moving body
       BodyPoints bp;
       if (std::find(links.begin(), links.end(), b) != links.end()) {
         bp.link = scene.linkOf(b);
@@ -100,10 +110,10 @@ struct Rig {
         for (std::size_t i = 0; i < attached.size(); ++i)
           if (attached[i].first == b) bp = attached_points[i];
       }
-      EXPECT_GE(bp.link, 0) << "body " << k;
-      EXPECT_FALSE(bp.p_L.empty()) << "body " << k;
+      EXPECT_GE(bp.link, 0) << "body " << b;
+      EXPECT_FALSE(bp.p_L.empty()) << "body " << b;
       // Points inside: the vertices' centroid and seeded convex combinations of vertex pairs.
-      std::mt19937 rng(static_cast<std::uint32_t>(k));
+      std::mt19937 rng(static_cast<std::uint32_t>(b));
       std::uniform_int_distribution<std::size_t> pick(0, bp.p_L.size() - 1);
       std::uniform_real_distribution<double> u(0.0, 1.0);
       Vector3d centroid = Vector3d::Zero();
@@ -113,50 +123,89 @@ struct Rig {
         bp.p_L.push_back(t * bp.p_L[pick(rng)] + (1 - t) * bp.p_L[pick(rng)]);
       }
       bp.p_L.push_back(centroid);
-      out.push_back(bp);
+      out[b] = bp;
+    }
+    return out;
+  }
+
+  // Per term: the points whose motion bounds its distance's change, with the frame they move in
+  // (the common link; -1: the world).
+  std::vector<TermPoints> points(const SceneClearance& c) const {
+    const std::map<BodyId, BodyPoints> moving = movingPoints(c);
+    std::vector<TermPoints> out;
+    for (int k = 0; k < c.numTerms(); ++k) {
+      const SceneClearance::Term t = c.term(k);
+      TermPoints tp;
+      tp.frame_link = t.common_link;
+      tp.bodies.push_back(moving.at(t.a));
+      if (t.b >= 0) tp.bodies.push_back(moving.at(t.b));
+      out.push_back(tp);
     }
     return out;
   }
 };
 
-// Largest path length of a point of each body while q moves linearly from a to b, summed over
-// `steps` pieces.
-std::vector<double> travelled(const RobotModel& model, const std::vector<BodyPoints>& bodies, const Eigen::VectorXd& a,
+// Per term: the largest path length of a point of each of its bodies in the term's frame while q
+// moves linearly from a to b (summed over `steps` pieces), added over its bodies.
+std::vector<double> travelled(const RobotModel& model, const std::vector<TermPoints>& terms, const Eigen::VectorXd& a,
                               const Eigen::VectorXd& b, int steps = 200) {
-  std::vector<std::vector<double>> length(bodies.size());
-  std::vector<std::vector<Vector3d>> last(bodies.size());
+  std::vector<double> out(terms.size(), 0.0);
+  std::vector<std::vector<std::vector<double>>> length(terms.size());
+  std::vector<std::vector<std::vector<Vector3d>>> last(terms.size());
   for (int t = 0; t <= steps; ++t) {
     const std::vector<Isometry3d> X_WL = model.forwardKinematics(a + (b - a) * (double(t) / steps));
-    for (std::size_t k = 0; k < bodies.size(); ++k) {
-      const BodyPoints& bp = bodies[k];
-      if (t == 0) {
-        length[k].assign(bp.p_L.size(), 0.0);
-        last[k].resize(bp.p_L.size());
-      }
-      for (std::size_t i = 0; i < bp.p_L.size(); ++i) {
-        const Vector3d p_W = X_WL[bp.link] * bp.p_L[i];
-        if (t > 0) length[k][i] += (p_W - last[k][i]).norm();
-        last[k][i] = p_W;
+    for (std::size_t k = 0; k < terms.size(); ++k) {
+      const Isometry3d X_FW =
+          terms[k].frame_link >= 0 ? X_WL[terms[k].frame_link].inverse() : Isometry3d(Isometry3d::Identity());
+      length[k].resize(terms[k].bodies.size());
+      last[k].resize(terms[k].bodies.size());
+      for (std::size_t m = 0; m < terms[k].bodies.size(); ++m) {
+        const BodyPoints& bp = terms[k].bodies[m];
+        if (t == 0) {
+          length[k][m].assign(bp.p_L.size(), 0.0);
+          last[k][m].resize(bp.p_L.size());
+        }
+        for (std::size_t i = 0; i < bp.p_L.size(); ++i) {
+          const Vector3d p_F = X_FW * (X_WL[bp.link] * bp.p_L[i]);
+          if (t > 0) length[k][m][i] += (p_F - last[k][m][i]).norm();
+          last[k][m][i] = p_F;
+        }
       }
     }
   }
-  std::vector<double> out;
-  for (const auto& l : length) out.push_back(*std::max_element(l.begin(), l.end()));
+  for (std::size_t k = 0; k < terms.size(); ++k)
+    for (const auto& l : length[k]) out[k] += *std::max_element(l.begin(), l.end());
   return out;
 }
 
 // Speed of each point of the body per unit of each dof at q (points x dofs): |v_o + w x (p - o)|
-// from the Jacobian at the link frame's origin o.
-Eigen::MatrixXd pointSpeeds(const RobotModel& model, const BodyPoints& body, const Eigen::VectorXd& q) {
-  const Isometry3d X_WL = model.forwardKinematics(q)[body.link];
+// from the Jacobian at the link frame's origin o; relative to link `frame_link` (-1: the world),
+// where the dofs that move that link move the point with it (speed 0).
+Eigen::MatrixXd pointSpeeds(const RobotModel& model, const BodyPoints& body, const Eigen::VectorXd& q,
+                            int frame_link = -1) {
+  const std::vector<Isometry3d> X_WL_all = model.forwardKinematics(q);
+  const Isometry3d X_WL = X_WL_all[body.link];
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J = model.pointJacobian(q, body.link, X_WL.translation());
+  std::vector<char> shared(static_cast<std::size_t>(model.numDofs()), 0);
+  if (frame_link >= 0) {
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> J_F =
+        model.pointJacobian(q, frame_link, X_WL_all[frame_link].translation());
+    for (int j = 0; j < model.numDofs(); ++j) shared[j] = J_F.col(j).norm() > 0;
+  }
   Eigen::MatrixXd speed(body.p_L.size(), model.numDofs());
   for (std::size_t i = 0; i < body.p_L.size(); ++i) {
     const Vector3d r_W = X_WL.linear() * body.p_L[i];
     for (int j = 0; j < model.numDofs(); ++j)
-      speed(i, j) = (J.block<3, 1>(3, j) + J.block<3, 1>(0, j).cross(r_W)).norm();
+      speed(i, j) = shared[j] ? 0.0 : (J.block<3, 1>(3, j) + J.block<3, 1>(0, j).cross(r_W)).norm();
   }
   return speed;
+}
+
+// Per dof, the largest speed of a point of each of the term's bodies in its frame, added.
+Eigen::RowVectorXd termSpeeds(const RobotModel& model, const TermPoints& term, const Eigen::VectorXd& q) {
+  Eigen::RowVectorXd out = Eigen::RowVectorXd::Zero(model.numDofs());
+  for (const BodyPoints& bp : term.bodies) out += pointSpeeds(model, bp, q, term.frame_link).colwise().maxCoeff();
+  return out;
 }
 
 // Seeded random boxes inside the joint limits (a planar base's x, y in [-2, 2] m, theta in
@@ -203,29 +252,29 @@ struct BoxSampler {
 // of the box is within it; and the finely integrated travel of every point from a to b is within
 // both the box bound and segmentMotionBound. Returns the number of (pair, body) checks.
 int checkBounds(const Rig& rig, const SceneClearance& c, std::uint32_t seed, int boxes, int pairs) {
-  const std::vector<BodyPoints> bodies = rig.points(c);
+  const std::vector<TermPoints> terms = rig.points(c);
   BoxSampler sampler{rig.model, std::mt19937(seed)};
   int checks = 0;
   Eigen::VectorXd lo, hi;
   for (int box = 0; box < boxes; ++box) {
     sampler.sample(lo, hi);
     std::vector<Eigen::VectorXd> L_box;
-    for (int k = 0; k < c.numBodies(); ++k) {
+    for (int k = 0; k < c.numTerms(); ++k) {
       L_box.push_back(c.pointSpeedBoundIn(k, lo, hi));
       for (int j = 0; j < c.numDofs(); ++j)
-        EXPECT_LE(L_box[k][j], c.pointSpeedBound(k)[j] + 1e-12) << "body " << k << " dof " << j;
+        EXPECT_LE(L_box[k][j], c.pointSpeedBound(k)[j] + 1e-12) << "term " << k << " dof " << j;
     }
     for (int pair = 0; pair < pairs; ++pair) {
       const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
       const Eigen::VectorXd m = sampler.inside(lo, hi);
       for (const Eigen::VectorXd* q : {&a, &b, &m})
-        for (int k = 0; k < c.numBodies(); ++k) {
-          const Eigen::MatrixXd speed = pointSpeeds(rig.model, bodies[k], *q);
+        for (int k = 0; k < c.numTerms(); ++k) {
+          const Eigen::RowVectorXd speed = termSpeeds(rig.model, terms[k], *q);
           for (int j = 0; j < c.numDofs(); ++j)
-            EXPECT_LE(speed.col(j).maxCoeff(), L_box[k][j] + 1e-9) << "box " << box << " body " << k << " dof " << j;
+            EXPECT_LE(speed[j], L_box[k][j] + 1e-9) << "box " << box << " term " << k << " dof " << j;
         }
-      const std::vector<double> moved = travelled(rig.model, bodies, a, b);
-      for (int k = 0; k < c.numBodies(); ++k) {
+      const std::vector<double> moved = travelled(rig.model, terms, a, b);
+      for (int k = 0; k < c.numTerms(); ++k) {
         const double per_dof = (L_box[k].array() * (b - a).array().abs()).sum();
         EXPECT_LE(moved[k], per_dof + 1e-9) << "box " << box << " pair " << pair << " body " << k;
         EXPECT_LE(moved[k], c.segmentMotionBound(k, a, b) + 1e-9) << "box " << box << " pair " << pair << " body " << k;
@@ -266,15 +315,15 @@ TEST(SceneClearanceSpeed, MobilePandaBoxBoundHoldsForEveryVertex) {
 TEST(SceneClearanceSpeed, WideBoxesStaySound) {
   Rig rig(mobilePanda());
   SceneClearance c(rig.scene, rig.robot);
-  const std::vector<BodyPoints> bodies = rig.points(c);
+  const std::vector<TermPoints> terms = rig.points(c);
   BoxSampler sampler{rig.model, std::mt19937(5)};
   sampler.max_half_rad = 1.5;
   Eigen::VectorXd lo, hi;
   for (int box = 0; box < 20; ++box) {
     sampler.sample(lo, hi);
     const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
-    const std::vector<double> moved = travelled(rig.model, bodies, a, b);
-    for (int k = 0; k < c.numBodies(); ++k) {
+    const std::vector<double> moved = travelled(rig.model, terms, a, b);
+    for (int k = 0; k < c.numTerms(); ++k) {
       const Eigen::VectorXd L = c.pointSpeedBoundIn(k, lo, hi);
       EXPECT_LE(moved[k], (L.array() * (b - a).array().abs()).sum() + 1e-9) << "box " << box << " body " << k;
       EXPECT_LE(moved[k], c.segmentMotionBound(k, a, b) + 1e-9) << "box " << box << " body " << k;
@@ -289,8 +338,8 @@ TEST(SceneClearanceSpeed, MuchTighterThanStaticOnSmallBoxes) {
     Rig rig(mobile ? mobilePanda() : RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
     SceneClearance c(rig.scene, rig.robot);
     int hand_body = -1;
-    for (int k = 0; k < c.numBodies(); ++k)
-      if (rig.scene.linkOf(c.body(k)) == rig.model.linkIndex("panda_hand")) hand_body = k;
+    for (int k = 0; k < c.numTerms(); ++k)
+      if (c.term(k).b < 0 && rig.scene.linkOf(c.term(k).a) == rig.model.linkIndex("panda_hand")) hand_body = k;
     ASSERT_GE(hand_body, 0);
     BoxSampler sampler{rig.model, std::mt19937(3)};
     Eigen::VectorXd lo, hi;
@@ -320,7 +369,7 @@ TEST(SceneClearanceSpeed, NestedBoxesGiveSmallerBounds) {
   for (int box = 0; box < 30; ++box) {
     sampler.sample(lo, hi);
     const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
-    for (int k = 0; k < c.numBodies(); ++k) {
+    for (int k = 0; k < c.numTerms(); ++k) {
       const Eigen::VectorXd outer = c.pointSpeedBoundIn(k, lo, hi), inner = c.pointSpeedBoundIn(k, a.cwiseMin(b), a.cwiseMax(b));
       for (int j = 0; j < c.numDofs(); ++j) EXPECT_LE(inner[j], outer[j] + 1e-12) << "box " << box << " body " << k;
     }
@@ -339,9 +388,9 @@ TEST(SceneClearanceSpeed, BaseIntervalsDoNotChangeTheArmTerms) {
     Eigen::VectorXd lo_inf = lo, hi_inf = hi;
     lo_inf.head<3>().setConstant(-kInf);
     hi_inf.head<3>().setConstant(kInf);
-    for (int k = 0; k < c.numBodies(); ++k) {
+    for (int k = 0; k < c.numTerms(); ++k) {
       const Eigen::VectorXd L = c.pointSpeedBoundIn(k, lo, hi), L_inf = c.pointSpeedBoundIn(k, lo_inf, hi_inf);
-      for (int j = 0; j < c.numDofs(); ++j) EXPECT_NEAR(L[j], L_inf[j], 1e-12) << "body " << k << " dof " << j;
+      for (int j = 0; j < c.numDofs(); ++j) EXPECT_NEAR(L[j], L_inf[j], 1e-12) << "term " << k << " dof " << j;
     }
   }
 }
@@ -351,12 +400,12 @@ TEST(SceneClearanceSpeed, BaseIntervalsDoNotChangeTheArmTerms) {
 TEST(SceneClearanceSpeed, InfiniteArmIntervalFallsBackToStatic) {
   Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
   SceneClearance c(rig.scene, rig.robot);
-  const std::vector<BodyPoints> bodies = rig.points(c);
+  const std::vector<TermPoints> terms = rig.points(c);
   const int n = c.numDofs();
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(n, -kInf), hi = Eigen::VectorXd::Constant(n, kInf);
   int hand_body = -1;
-  for (int k = 0; k < c.numBodies(); ++k)
-    if (rig.scene.linkOf(c.body(k)) == rig.model.linkIndex("panda_hand")) hand_body = k;
+  for (int k = 0; k < c.numTerms(); ++k)
+    if (c.term(k).b < 0 && rig.scene.linkOf(c.term(k).a) == rig.model.linkIndex("panda_hand")) hand_body = k;
   ASSERT_GE(hand_body, 0);
   const Eigen::VectorXd L = c.pointSpeedBoundIn(hand_body, lo, hi);
   // Joints 1 to 4: a joint after them moves the hand with an unbounded interval. (The last ones
@@ -366,10 +415,10 @@ TEST(SceneClearanceSpeed, InfiniteArmIntervalFallsBackToStatic) {
   BoxSampler sampler{rig.model, std::mt19937(29)};
   for (int i = 0; i < 50; ++i) {
     const Eigen::VectorXd q = sampler.inside(rig.model.lowerLimits(), rig.model.upperLimits());
-    for (int k = 0; k < c.numBodies(); ++k) {
+    for (int k = 0; k < c.numTerms(); ++k) {
       const Eigen::VectorXd Lk = c.pointSpeedBoundIn(k, lo, hi);
-      const Eigen::MatrixXd speed = pointSpeeds(rig.model, bodies[k], q);
-      for (int j = 0; j < n; ++j) ASSERT_LE(speed.col(j).maxCoeff(), Lk[j] + 1e-9) << "body " << k << " dof " << j;
+      const Eigen::RowVectorXd speed = termSpeeds(rig.model, terms[k], q);
+      for (int j = 0; j < n; ++j) ASSERT_LE(speed[j], Lk[j] + 1e-9) << "term " << k << " dof " << j;
     }
   }
 }
@@ -383,7 +432,7 @@ TEST(SceneClearanceSpeed, FootprintRobotKeepsTheStaticBound) {
   rig.scene.setRobotConfiguration(rig.robot, q);
   rig.attachBox("crate", 0, {0.3, 0.2, 0.2}, poseFromXyzRpy({0.6, 0.1, 0.7}, {0, 0, 0.3}));
   SceneClearance c(rig.scene, rig.robot, rig.attached);
-  ASSERT_EQ(c.numBodies(), 2);
+  ASSERT_EQ(c.numTerms(), 2);
   BoxSampler sampler{rig.model, std::mt19937(31)};
   Eigen::VectorXd lo, hi;
   for (int box = 0; box < 20; ++box) {
@@ -392,11 +441,95 @@ TEST(SceneClearanceSpeed, FootprintRobotKeepsTheStaticBound) {
     for (int k = 0; k < 2; ++k) {
       const Eigen::VectorXd& L = c.pointSpeedBound(k);
       const Eigen::VectorXd L_box = c.pointSpeedBoundIn(k, lo, hi);
-      for (int j = 0; j < 3; ++j) EXPECT_EQ(L_box[j], L[j]) << "body " << k << " dof " << j;
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(L_box[j], L[j]) << "term " << k << " dof " << j;
       EXPECT_EQ(c.segmentMotionBound(k, a, b), std::hypot(b[0] - a[0], b[1] - a[1]) + L[2] * std::abs(b[2] - a[2]));
     }
   }
   EXPECT_GT(checkBounds(rig, c, 37, 10, 3), 0);
+}
+
+// Terms: every moving body against the world, then one per pair the scene checks (none for an
+// allowed pair); a pair's bound counts only the joints below the link both hang from.
+TEST(SceneClearanceTerms, PairsCountOnlyTheJointsBetweenThem) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  const int hand = rig.model.linkIndex("panda_hand");
+  rig.attachBox("held", hand, {0.05, 0.06, 0.08}, poseFromXyzRpy({0.0, 0.0, 0.14}, {0.0, 0.0, 0.4}));
+  SceneClearance c(rig.scene, rig.robot, rig.attached);
+  const int moving = c.numMovingBodies();
+  ASSERT_EQ(moving, static_cast<int>(rig.scene.robotBodies(rig.robot).size()) + 1);
+  int pairs = 0;
+  for (int i = 0; i < moving; ++i)
+    for (int k = i + 1; k < moving; ++k) pairs += !rig.scene.isCollisionAllowed(c.term(i).a, c.term(k).a);
+  ASSERT_EQ(c.numTerms(), moving + pairs);
+  auto link = [&](const char* name) { return rig.model.linkIndex(name); };
+  int world7 = -1, pair57 = -1;
+  for (int k = 0; k < c.numTerms(); ++k) {
+    const SceneClearance::Term t = c.term(k);
+    EXPECT_EQ(t.b < 0, k < moving) << "term " << k;
+    if (t.b >= 0) EXPECT_FALSE(rig.scene.isCollisionAllowed(t.a, t.b)) << "term " << k;
+    if (t.b < 0 && rig.scene.linkOf(t.a) == link("panda_link7")) world7 = k;
+    if (t.b >= 0 && rig.scene.linkOf(t.a) == link("panda_link5") && rig.scene.linkOf(t.b) == link("panda_link7"))
+      pair57 = k;
+  }
+  ASSERT_GE(world7, 0);
+  ASSERT_GE(pair57, 0);
+  EXPECT_EQ(c.term(pair57).common_link, link("panda_link5"));
+  const Eigen::VectorXd& L = c.pointSpeedBound(pair57);
+  for (int j = 0; j < 5; ++j) EXPECT_EQ(L[j], 0.0) << "joint " << j + 1 << " moves link5 and link7 together";
+  EXPECT_GT(L[5], 0.0);
+  EXPECT_LE(L[5], c.pointSpeedBound(world7)[5]);
+  EXPECT_LT(L.sum(), 0.25 * c.pointSpeedBound(world7).sum());
+  // Distances: each pair's is the two bodies' own; the world term leaves the moving bodies out.
+  rig.scene.setRobotConfiguration(rig.robot, rig.model.neutralConfiguration());
+  Eigen::VectorXd d;
+  c.distances(rig.model.neutralConfiguration(), d, nullptr);
+  EXPECT_NEAR(d[pair57], rig.scene.distance(c.term(pair57).a, c.term(pair57).b, DistanceMode::HullLowerBound).distance_m,
+              1e-12);
+  EXPECT_TRUE(std::isinf(d[world7])) << "nothing but the robot and its load in the scene";
+  std::vector<char> wanted(c.numTerms(), 0);
+  wanted[pair57] = 1;
+  Eigen::VectorXd d_some;
+  Eigen::MatrixXd G;
+  c.distancesOf(rig.model.neutralConfiguration(), wanted, d_some, &G);
+  EXPECT_EQ(d_some[pair57], d[pair57]);
+  EXPECT_TRUE(std::isnan(d_some[world7]));
+  EXPECT_EQ(G.row(world7).norm(), 0.0);
+  EXPECT_GT(G.row(pair57).norm(), 0.0);
+}
+
+// Gradients of the pair terms (both bodies move: n^T (J_a(p_a) - J_b(p_b))) and of the terms
+// against a table, against central differences at seeded configurations. Distances between
+// convex pieces are smooth except where the closest features switch: nearly all entries agree.
+TEST(SceneClearanceTerms, GradientsMatchFiniteDifferences) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  rig.scene.addBody("table", BodyKind::Static, {{Box{{1.0, 1.0, 0.1}}, Isometry3d::Identity()}},
+                    poseFromXyzRpy({0.5, 0.0, 0.05}, {0, 0, 0}));
+  SceneClearance c(rig.scene, rig.robot);
+  BoxSampler sampler{rig.model, std::mt19937(41)};
+  int checked = 0, agree = 0, pairs_checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = sampler.inside(rig.model.lowerLimits(), rig.model.upperLimits());
+    Eigen::VectorXd d;
+    Eigen::MatrixXd G;
+    c.distances(q, d, &G);
+    for (int j = 0; j < c.numDofs(); ++j) {
+      const double h = 1e-6;
+      Eigen::VectorXd qp = q, qm = q, dp, dm;
+      qp[j] += h;
+      qm[j] -= h;
+      c.distances(qp, dp, nullptr);
+      c.distances(qm, dm, nullptr);
+      for (int k = 0; k < c.numTerms(); ++k) {
+        if (!std::isfinite(d[k]) || d[k] < 1e-3) continue;
+        const double fd = (dp[k] - dm[k]) / (2 * h);
+        ++checked;
+        pairs_checked += c.term(k).b >= 0;
+        agree += std::abs(G(k, j) - fd) <= 1e-4 * (1.0 + std::abs(fd));
+      }
+    }
+  }
+  EXPECT_GT(pairs_checked, 1000);
+  EXPECT_GE(agree, 0.98 * checked) << agree << " of " << checked;
 }
 
 TEST(SceneClearanceSpeed, BadBoxesAreErrors) {
@@ -412,7 +545,7 @@ TEST(SceneClearanceSpeed, BadBoxesAreErrors) {
   } catch (const GeometryError& e) {
     EXPECT_NE(std::string(e.what()).find("dof 2"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(c.pointSpeedBoundIn(c.numBodies(), q, q), GeometryError);
+  EXPECT_THROW(c.pointSpeedBoundIn(c.numTerms(), q, q), GeometryError);
   EXPECT_THROW(c.pointSpeedBoundIn(-1, q, q), GeometryError);
 }
 

@@ -295,7 +295,7 @@ TEST(Smoothing, CarriedBodyKeepsItsClearance) {
   p.scene.attach(bar, p.robot, 0);
   for (BodyId b : p.scene.robotBodies(p.robot)) p.scene.allowCollision(bar, b);
   SceneClearance clearance(p.scene, p.robot, {{bar, 0}});
-  ASSERT_EQ(clearance.numBodies(), 2);
+  ASSERT_EQ(clearance.numTerms(), 2);
   // theta = 0 through the passage keeps the bar (0.38 m wide) inside the 0.46 m gap.
   const Path path = {xyt(0.2, -0.6, 0), xyt(0.45, -0.1, 0.15), xyt(0.6, 0.0, 0), xyt(1.5, 0.0, 0), xyt(2.0, 0.5, 0)};
   std::vector<BodyId> bodies = p.scene.robotBodies(p.robot);
@@ -491,7 +491,7 @@ TEST(SceneClearance, SegmentMotionBoundCoversEveryPointsTravel) {
   SceneClearance clearance(scene, robot, {{bar, 0}});
   std::vector<BodyId> bodies = scene.robotBodies(robot);
   bodies.push_back(bar);
-  ASSERT_EQ(clearance.numBodies(), static_cast<int>(bodies.size()));
+  ASSERT_EQ(clearance.numTerms(), static_cast<int>(bodies.size()));
   std::vector<std::vector<Vector3d>> points_B(bodies.size());  // in each body's frame
   scene.setRobotConfiguration(robot, xyt(0, 0, 0));
   for (std::size_t k = 0; k < bodies.size(); ++k) {
@@ -523,7 +523,7 @@ TEST(SceneClearance, SegmentMotionBoundCoversEveryPointsTravel) {
         }
       }
     }
-    for (int k = 0; k < clearance.numBodies(); ++k) {
+    for (int k = 0; k < clearance.numTerms(); ++k) {
       const double bound = clearance.segmentMotionBound(k, a, b);
       const double per_dof = (clearance.pointSpeedBound(k).array() * (b - a).array().abs()).sum();
       EXPECT_LE(bound, per_dof + 1e-12);

@@ -3,21 +3,23 @@
 // base (x_m, y_m, theta_rad), an arm's joints, an arm on a planar base).
 //
 // A path is a polyline in configuration space: between waypoints q moves linearly (callers
-// unwrap continuous joints first, see unwrapPath). Clearance comes from a ClearanceModel; the
-// one built on a CollisionScene (SceneClearance) measures the signed distance of every moving
-// body (robot links and attached, carried bodies) to everything else it may collide with, and
-// turns the witness points into gradients d(distance)/dq = n^T J with RobotModel::pointJacobian.
+// unwrap continuous joints first, see unwrapPath). Clearance comes from a ClearanceModel as a set
+// of terms; the one built on a CollisionScene (SceneClearance) measures the signed distance of
+// every moving body (robot links and attached, carried bodies) to everything that does not move
+// with the robot, and of every pair of moving bodies that may collide, and turns the witness
+// points into gradients d(distance)/dq = n^T J with RobotModel::pointJacobian.
 //
 // Smoothing solves, over the interior waypoints of the densified path (the ends are fixed):
 //   minimize   w_v * N   * sum_i |W (q_{i+1} - q_i)|^2 + w_a * N^3 * sum_i |W (q_{i+1} - 2 q_i + q_{i-1})|^2
-//   subject to joint limits, and for every segment i and moving body k
+//   subject to joint limits, and for every segment i and clearance term k
 //              (d_k(q_i) + d_k(q_{i+1}) - delta_k(q_i, q_{i+1})) / 2 >= margin
-// where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how far any point of body k moves along
-// the segment (L_kj: its largest speed per unit of dof j, pointSpeedBound; certification and the
+// where delta_k = sum_j L_kj |q_{i+1,j} - q_{i,j}| bounds how much term k's distance changes along
+// the segment (L_kj: the largest speed per unit of dof j of the points it depends on, relative
+// to the link both of a pair's bodies hang from, pointSpeedBound; certification and the
 // checks of candidates use the model's segmentMotionBound, at most that sum: for a planar base
 // sqrt(dx^2 + dy^2) replaces |dx| + |dy|, and an arm's speeds over the segment's own
 // configurations, pointSpeedBoundIn, replace the speeds over all of them). Distance is 1-Lipschitz in the
-// bodies' point positions, so the left side is a lower bound of body k's clearance at every
+// bodies' point positions, so the left side is a lower bound of term k's distance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
 // A row touching an end whose own clearance is below twice the margin keeps half of that end's
 // clearance instead (a row's bound is at most the clearance of its ends, so a row at an end
@@ -58,31 +60,38 @@ namespace weave::geometry {
 
 using Path = std::vector<Eigen::VectorXd>;
 
-// Clearance of a robot (and what it carries) at a configuration, with gradients.
+// Clearance of a robot (and what it carries) at a configuration, with gradients. The clearance
+// is a set of terms k, each a distance whose change along a straight segment of q is bounded by
+// its own motion bound: a moving body against everything that does not move with the robot, or
+// two moving bodies against each other (robot links that may collide, a carried body and a link).
 class ClearanceModel {
  public:
   virtual ~ClearanceModel() = default;
   virtual int numDofs() const = 0;
-  // Number of moving bodies k (robot links with geometry, attached bodies).
-  virtual int numBodies() const = 0;
-  // Largest speed of a point of body k per unit speed of each dof (meters per dof unit): any
-  // point moves at most sum_j L_kj |dq_j| when q moves linearly by dq.
-  virtual const Eigen::VectorXd& pointSpeedBound(int body) const = 0;
-  // Upper bound of how far (path length, meters) any point of body k moves while q moves
-  // linearly from a to b. The default is the per-dof sum sum_j L_kj |b_j - a_j| with L from
-  // pointSpeedBoundIn over the segment's box; a model may return less where it knows better,
-  // never more (the NLP's rows keep the per-dof sum over a larger box, so they imply this
-  // bound's certificate).
-  virtual double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
-  // Largest speed of a point of body k per unit speed of each dof at every configuration of the
-  // box [lo, hi] (per dof; entries may be infinite): at most pointSpeedBound(body), entry by
-  // entry. The default segmentMotionBound takes it over the segment's box. The default is
-  // pointSpeedBound(body).
-  virtual Eigen::VectorXd pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const;
-  // Signed distance of each moving body to everything it may collide with (meters; +inf when
-  // there is nothing), and, if `gradients` is given, d(distance)/dq for each (numBodies x n).
+  virtual int numTerms() const = 0;
+  // How fast term k's distance can change per unit speed of each dof (meters per dof unit):
+  // when q moves linearly by dq, every point that matters for the term moves by at most
+  // sum_j L_kj |dq_j| (a body against the world: its points, in the world; two bodies: each
+  // one's points relative to the last link both hang from, summed), so the distance changes by
+  // at most that.
+  virtual const Eigen::VectorXd& pointSpeedBound(int term) const = 0;
+  // Upper bound of how much term k's distance changes (meters) while q moves linearly from a to
+  // b. The default is the per-dof sum sum_j L_kj |b_j - a_j| with L from pointSpeedBoundIn over
+  // the segment's box; a model may return less where it knows better, never more (the NLP's
+  // rows keep the per-dof sum over a larger box, so they imply this bound's certificate).
+  virtual double segmentMotionBound(int term, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
+  // pointSpeedBound(term) at every configuration of the box [lo, hi] (per dof; entries may be
+  // infinite): at most pointSpeedBound(term), entry by entry. The default segmentMotionBound
+  // takes it over the segment's box. The default is pointSpeedBound(term).
+  virtual Eigen::VectorXd pointSpeedBoundIn(int term, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const;
+  // Each term's signed distance (meters; +inf when there is nothing), and, if `gradients` is
+  // given, d(distance)/dq for each (numTerms x n).
   virtual void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m,
                          Eigen::MatrixXd* gradients) const = 0;
+  // distances() of the terms k with wanted[k] only (numTerms entries); the others are NaN, with
+  // zero gradient rows. The default queries every term.
+  virtual void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& distance_m,
+                           Eigen::MatrixXd* gradients) const;
   // Plain collision check (no margin) at q, as a validator sees it.
   virtual bool collisionFree(const Eigen::VectorXd& q) const = 0;
   virtual const Eigen::VectorXd& lowerLimits() const = 0;
@@ -90,37 +99,57 @@ class ClearanceModel {
 };
 
 // A ClearanceModel over a CollisionScene: robot `robot`'s links and the `attached` bodies (each
-// with the robot link that holds it; the caller attaches them with scene.attach first). Distances
-// are DistanceMode::HullLowerBound: a link mesh kept as a BVH surface is measured by its convex
-// hull (never more than its exact distance, so the certificates stay lower bounds);
-// collisionFree checks the mesh itself. Optional
-// floor bounds (x, y): collisionFree then also requires every moving body's AABB inside them, and
-// distances count the gap of that AABB to the floor's edges as one more obstacle.
+// with the robot link that holds it; the caller attaches them with scene.attach first) are the
+// moving bodies. Terms: every moving body against everything else it may collide with (its
+// speed bound: every joint between its link and the root), first, in that order; then every pair of
+// moving bodies the scene checks against each other (not an allowed pair), whose distance only
+// the joints below the last link both hang from change (the joints above move both rigidly
+// together): their speed bounds over those joints only. For an arm, whose links are centimetres
+// from each other (the Panda's link5 and link7: about 2 cm) but far from most obstacles, this is
+// what lets a segment be long: with one term per body against everything, the nearest other
+// link and every upstream joint set the segment length everywhere on the path.
+// Distances are DistanceMode::HullLowerBound: a link mesh kept as a BVH surface is measured by
+// its convex hull (never more than its exact distance, so the certificates stay lower bounds);
+// collisionFree checks the mesh itself. Optional floor bounds (x, y): collisionFree then also
+// requires every moving body's AABB inside them, and each body's term against the world counts
+// the gap of that AABB to the floor's edges as one more obstacle.
 // The scene is modified (the robot's configuration) by every query: not thread-safe.
 class SceneClearance : public ClearanceModel {
  public:
+  // What term k measures: body `a` against body `b`, or against everything that does not move
+  // with the robot (b = -1); the bound is for motion relative to `common_link`, the last robot
+  // link both hang from (-1: the world).
+  struct Term {
+    BodyId a = -1, b = -1;
+    int common_link = -1;
+  };
   SceneClearance(CollisionScene& scene, RobotId robot, std::vector<std::pair<BodyId, int>> attached = {});
   void setFloorBounds(const Vector2d& floor_min_m, const Vector2d& floor_max_m);
 
   int numDofs() const override;
-  int numBodies() const override { return static_cast<int>(bodies_.size()); }
-  const Eigen::VectorXd& pointSpeedBound(int body) const override { return bodies_[body].L; }
+  int numTerms() const override { return static_cast<int>(terms_.size()); }
+  const Eigen::VectorXd& pointSpeedBound(int term) const override { return terms_[term].L; }
   // pointSpeedBoundIn over the segment's box [min(a, b), max(a, b)]; a planar base translates
-  // every point by (dx, dy): sqrt(dx^2 + dy^2) instead of |dx| + |dy|.
-  double segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override;
-  // From forward kinematics at the box's centre c (half widths h), for a ball fixed on the body's
-  // link that holds the body: a revolute joint j's term is the distance of the ball's centre from
-  // j's axis at c, plus how far the joints after j (towards the body) can move that centre
-  // relative to j over the box (their own terms times h), plus the ball's radius; at most the
-  // static term. Throws GeometryError for a box of the wrong size or with lo > hi; dofs without a
-  // finite interval keep the static terms of the joints before them. Bodies without a moving
-  // joint between them and the base keep the static bound.
-  Eigen::VectorXd pointSpeedBoundIn(int body, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const override;
+  // every point by (dx, dy): sqrt(dx^2 + dy^2) instead of |dx| + |dy| (terms against the world).
+  double segmentMotionBound(int term, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override;
+  // From forward kinematics at the box's centre c (half widths h), for a ball fixed on the link
+  // that holds a body: a revolute joint j's term is the distance of the ball's centre from j's
+  // axis at c, plus how far the joints after j (towards the body) can move that centre relative
+  // to j over the box (their own terms times h), plus the ball's radius; at most the static
+  // term. A pair's bound sums its two bodies' terms of the joints below their common link.
+  // Throws GeometryError for a box of the wrong size or with lo > hi; dofs without a finite
+  // interval keep the static terms of the joints before them. Bodies without a moving joint
+  // between them and the base keep the static bound.
+  Eigen::VectorXd pointSpeedBoundIn(int term, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const override;
   void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m, Eigen::MatrixXd* gradients) const override;
+  void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& distance_m,
+                   Eigen::MatrixXd* gradients) const override;
   bool collisionFree(const Eigen::VectorXd& q) const override;
   const Eigen::VectorXd& lowerLimits() const override;
   const Eigen::VectorXd& upperLimits() const override;
-  BodyId body(int k) const { return bodies_[k].id; }
+  Term term(int k) const { return terms_[k].what; }
+  // The moving bodies (robot links with geometry, then the attached bodies).
+  int numMovingBodies() const { return static_cast<int>(bodies_.size()); }
 
  private:
   // A moving joint between a body's link and the root, with its term of the static bound.
@@ -141,10 +170,21 @@ class SceneClearance : public ClearanceModel {
     std::vector<std::pair<Vector3d, double>> balls_L;
     std::vector<ChainJoint> chain;  // link first
   };
+  struct TermData {
+    Term what;
+    int body_a = -1, body_b = -1;  // into bodies_ (body_b -1: against the world)
+    // How many of each body's chain joints (link first) lie below the common link.
+    std::size_t below_a = 0, below_b = 0;
+    Eigen::VectorXd L;
+  };
   // The static bound L: per joint between the link and the root, a bound of the distance from
   // its origin to the body (the chain of link offsets plus radius_m); fills `chain`.
   static Eigen::VectorXd speedBound(const RobotModel& m, int link, double radius_m, double planar_radius_m,
                                     std::vector<ChainJoint>& chain);
+  // Adds body mv's terms of its first `below` chain joints over the box (centre c, already in
+  // fk_X_WL_, half widths h) to L; with `theta_m`, also bounds the planar base's rotation term.
+  void addChainBoundIn(const Moving& mv, std::size_t below, const Eigen::VectorXd& h, Eigen::VectorXd& L,
+                       double* theta_m) const;
   template <class F>
   Eigen::RowVectorXd centralDifferences(const Eigen::VectorXd& q, double h, F f) const;
   // d(p_W fixed on `link`)/dq, 3 x n.
@@ -158,10 +198,12 @@ class SceneClearance : public ClearanceModel {
   RobotId robot_;
   const RobotModel& model_;
   std::vector<Moving> bodies_;
+  std::vector<BodyId> moving_ids_;  // sorted: left out of the terms against the world
+  std::vector<TermData> terms_;
   bool has_floor_ = false;
   bool planar_ = false;  // planar base: dofs 0, 1 translate every moving body by 1 m per m
   Vector2d floor_min_m_ = Vector2d::Zero(), floor_max_m_ = Vector2d::Zero();
-  // Forward kinematics at the last box centre (pointSpeedBoundIn is called per body on one box).
+  // Forward kinematics at the last box centre (pointSpeedBoundIn is called per term on one box).
   mutable Eigen::VectorXd fk_q_;
   mutable std::vector<Isometry3d> fk_X_WL_;
 };
