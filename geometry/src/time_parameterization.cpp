@@ -139,7 +139,10 @@ Trajectory timeParameterize(const Path& path, const TimingLimits& limits, double
     double u2 = std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < n; ++j)
       if (std::abs(turn[j]) > 1e-12) u2 = std::min(u2, a_max[j] * (len[k - 1] + len[k]) / (2 * std::abs(turn[j])));
-    const double u = std::sqrt(u2);
+    // Slightly inside: at exactly u the sample is met with equality, and rounding may break it;
+    // the forward pass's same-speed fallback then left a violated sample that the backward pass
+    // could only repair by nearly stopping before the corner (0.7 s on a 1 cm piece).
+    const double u = (1.0 - 1e-6) * std::sqrt(u2);
     cap[k - 1] = std::min(cap[k - 1], u / len[k - 1]);
     cap[k] = std::min(cap[k], u / len[k]);
   }

@@ -4,6 +4,9 @@
 // sample.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -633,6 +636,66 @@ TEST(TimeParameterization, GentleCornersAreNotCrawledThrough) {
     const double v = (t.q[k + 1] - t.q[k]).head<2>().norm() / (t.t_s[k + 1] - t.t_s[k]);
     EXPECT_GT(v, 0.1) << "piece " << k;
   }
+}
+
+// Winding paths of short pieces, where the corner caps bind on both sides of a sample and passing
+// it at the same speed meets the acceleration limit with equality: rounding must not make that
+// sample violated (the backward pass then nearly stopped the robot before it: a 0.7 s pause on
+// a 1 cm piece of a tidy-up path). Seeded.
+TEST(TimeParameterization, TightArcsAreNotCrawledThrough) {
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.5, 1.0), Eigen::Vector3d(1.0, 1.0, 2.0)};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int crawled = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    // Pieces of 2-6 cm turning by 0.1-0.3 rad each way, as a smoothed path's are.
+    const int pieces = 8 + static_cast<int>(40 * u(rng));
+    Path arc{xyt(0, 0, 0)};
+    double heading = 2 * M_PI * u(rng), sharpest = 0.0;
+    for (int k = 0; k < pieces; ++k) {
+      const double length = 0.02 + 0.04 * u(rng), turn = (u(rng) < 0.5 ? -1 : 1) * (0.1 + 0.2 * u(rng));
+      if (k > 0) sharpest = std::max(sharpest, std::abs(turn) / length);  // curvature, 1/m
+      heading += k > 0 ? turn : 0.0;
+      arc.push_back(arc.back() + xyt(length * std::cos(heading), length * std::sin(heading), 1.5 * turn));
+    }
+    const Trajectory t = timeParameterize(arc, limits, 1.0);  // no resampling: the arc's own pieces
+    ASSERT_EQ(checkTrajectory(t, limits), "") << "trial " << trial;
+    // Centripetal limit at the sharpest turn, about sqrt(a / curvature) (a per dof, so up to
+    // sqrt(2) less along a diagonal): every inner piece well above a tenth of it.
+    const double v_arc = std::min(0.5, std::sqrt(limits.max_acceleration[0] / sharpest) / std::sqrt(2.0));
+    for (std::size_t k = 2; k + 3 < t.q.size(); ++k) {
+      const double v = (t.q[k + 1] - t.q[k]).head<2>().norm() / (t.t_s[k + 1] - t.t_s[k]);
+      if (v < 0.1 * v_arc) {
+        ++crawled;
+        ADD_FAILURE() << "trial " << trial << " piece " << k << ": " << v << " m/s, the arc allows " << v_arc;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(crawled, 0);
+}
+
+// The path that showed it (tests/data/timing): a smoothed tidy-up path of 64 pieces with the
+// robot turning as it drives. Timed at the default limits of a tidy-up robot (0.5 m/s, 1 rad/s,
+// accelerations twice that): 5.08 s with no pause; 6.36 s with a 0.76 s step before.
+TEST(TimeParameterization, RecordedPathIsNotCrawledThrough) {
+  std::ifstream in(std::string(WEAVE_SOURCE_DIR) + "/tests/data/timing/corner_caps_path.txt");
+  ASSERT_TRUE(in) << "missing tests/data/timing/corner_caps_path.txt";
+  Path path;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    Eigen::VectorXd q(3);
+    row >> q[0] >> q[1] >> q[2];
+    ASSERT_TRUE(row) << line;
+    path.push_back(q);
+  }
+  ASSERT_EQ(path.size(), 65u);
+  const TimingLimits limits{Eigen::Vector3d(0.5, 0.5, 1.0), Eigen::Vector3d(1.0, 1.0, 2.0)};
+  const Trajectory t = timeParameterize(unwrapPath(path, {2}), limits);
+  EXPECT_EQ(checkTrajectory(t, limits), "");
+  EXPECT_LT(t.duration_s(), 5.3);
+  for (std::size_t k = 2; k + 3 < t.q.size(); ++k) EXPECT_LT(t.t_s[k + 1] - t.t_s[k], 0.2) << "sample " << k;
 }
 
 TEST(TimeParameterization, CheckerNamesViolations) {
