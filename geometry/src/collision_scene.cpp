@@ -372,6 +372,20 @@ bool narrowCollide(const Object* o1, const Object* o2) {
   return result.isCollision();
 }
 
+// Per pair of objects, where GJK's hill climbs ended last time (convex_distance.h): only where
+// a search starts, never what it finds, so entries of objects since freed (their addresses
+// reused) are harmless. Per thread; cleared when it grows large.
+gjk::SupportHints& supportHints(const Object* o1, const Object* o2) {
+  struct Hash {
+    std::size_t operator()(const std::pair<const Object*, const Object*>& k) const {
+      return std::hash<const void*>()(k.first) * 31u + std::hash<const void*>()(k.second);
+    }
+  };
+  thread_local std::unordered_map<std::pair<const Object*, const Object*>, gjk::SupportHints, Hash> hints;
+  if (hints.size() > 100000) hints.clear();
+  return hints[{o1, o2}];
+}
+
 PairDistance pairDistance(const Object* o1, const Object* o2) {
   if (const UprightPrism *a, *b; uprightPair(o1, o2, &a, &b)) return prismDistance(o1, o2, *a, *b);
   if (isBvh(o1)) return meshDistance(o1, o2);
@@ -390,8 +404,8 @@ PairDistance pairDistance(const Object* o1, const Object* o2) {
   using Kind = gjk::ConvexShape::Kind;
   if (const gjk::ConvexShape a = gjk::convexShapeOf(*o1), b = gjk::convexShapeOf(*o2);
       a.kind != Kind::None && b.kind != Kind::None && (a.kind == Kind::Polytope || b.kind == Kind::Polytope)) {
-    const gjk::ConvexDistance d = gjk::convexDistance(a, o1->getTransform(), b,
-                                                      o2->getTransform(), kGjkTolerance, kTouch);
+    const gjk::ConvexDistance d =
+        gjk::convexDistance(a, o1->getTransform(), b, o2->getTransform(), kGjkTolerance, kTouch, &supportHints(o1, o2));
     if (d.separated) return {d.distance_m, d.p_W_a, d.p_W_b};
     if (contactPenetration(o1, o2, &out)) return out;
     out.d = 0.0;  // touching

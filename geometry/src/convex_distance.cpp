@@ -257,9 +257,12 @@ ConvexShape convexShapeOf(const fcl::CollisionObjectd& object) {
 }
 
 ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
-                              const Isometry3d& X_WB, double tolerance_m, double touch_m) {
+                              const Isometry3d& X_WB, double tolerance_m, double touch_m, SupportHints* hints) {
+  SupportHints local;
+  SupportHints& h = hints ? *hints : local;
+  int& hint_a = h.a;
+  int& hint_b = h.b;
   ConvexDistance out;
-  int hint_a = 0, hint_b = 0;
   Simplex s;
   // First vertex: A's support towards B and B's towards A.
   Vector3d d = X_WB.translation() - X_WA.translation();

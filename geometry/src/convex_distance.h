@@ -59,9 +59,17 @@ struct ConvexDistance {
   Vector3d p_W_a = Vector3d::Zero(), p_W_b = Vector3d::Zero();  // witness points, world frame
 };
 
+// Where a polytope's hill climbs start (a vertex index; any value is valid) and, on return,
+// where its last one ended: from a previous query of the same pair at a nearby pose, most
+// climbs are a step or two.
+struct SupportHints {
+  int a = 0, b = 0;
+};
+
 // Stops when the distance is known to within tolerance_m (the returned distance is the length
 // of a point of the Minkowski difference, so at most tolerance_m above the true one).
 ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
-                              const Isometry3d& X_WB, double tolerance_m, double touch_m);
+                              const Isometry3d& X_WB, double tolerance_m, double touch_m,
+                              SupportHints* hints = nullptr);
 
 }  // namespace weave::geometry::gjk

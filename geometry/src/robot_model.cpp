@@ -546,9 +546,20 @@ std::vector<Isometry3d> RobotModel::forwardKinematics(const Eigen::VectorXd& q) 
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::pointJacobian(const Eigen::VectorXd& q, int link,
                                                                   const Vector3d& p_W) const {
+  return pointJacobian(q, forwardKinematics(q), link, p_W);
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::pointJacobian(const Eigen::VectorXd& q,
+                                                                  const std::vector<Isometry3d>& X_WL, int link,
+                                                                  const Vector3d& p_W) const {
   if (link < 0 || link >= static_cast<int>(links_.size()))
     throw GeometryError("robot '" + name_ + "': no link with index " + std::to_string(link));
-  const std::vector<Isometry3d> X_WL = forwardKinematics(q);
+  if (X_WL.size() != links_.size())
+    throw GeometryError("robot '" + name_ + "': " + std::to_string(X_WL.size()) + " link poses for " +
+                        std::to_string(links_.size()) + " links");
+  if (q.size() != numDofs())
+    throw GeometryError("robot '" + name_ + "': configuration of " + std::to_string(q.size()) + " values, expected " +
+                        std::to_string(numDofs()));
   Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, numDofs());
   for (int l = link; links_[l].parent_joint >= 0;) {
     const Joint& joint = joints_[links_[l].parent_joint];

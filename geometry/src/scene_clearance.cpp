@@ -314,8 +314,9 @@ int SceneClearance::linkOfBody(BodyId b) const {
   return -1;
 }
 
-Eigen::MatrixXd SceneClearance::pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const {
-  return model_.pointJacobian(q, link, p_W).bottomRows<3>();
+Eigen::MatrixXd SceneClearance::pointJacobian(const Eigen::VectorXd& q, const std::vector<Isometry3d>& X_WL, int link,
+                                              const Vector3d& p_W) const {
+  return model_.pointJacobian(q, X_WL, link, p_W).bottomRows<3>();
 }
 
 // d f / dq by central differences of step h, f evaluated with the robot at q +- h per dof; the
@@ -349,6 +350,7 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
   scene_.setRobotConfiguration(robot_, q);
   d.setConstant(numTerms(), std::numeric_limits<double>::quiet_NaN());
   if (G) G->setZero(numTerms(), n);
+  std::vector<Isometry3d> X_WL;  // forward kinematics for the gradients, once
   for (int k = 0; k < numTerms(); ++k) {
     if (!wanted[k]) continue;
     const TermData& t = terms_[k];
@@ -382,9 +384,10 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
     if (len > 1e-9) {
       normal /= len;
       if (r.distance_m < 0) normal = -normal;
-      Eigen::RowVectorXd g = normal.transpose() * pointJacobian(q, mv.link, p_a);
+      if (X_WL.empty()) X_WL = model_.forwardKinematics(q);
+      Eigen::RowVectorXd g = normal.transpose() * pointJacobian(q, X_WL, mv.link, p_a);
       const int other_link = linkOfBody(other);
-      if (other_link >= 0) g -= normal.transpose() * pointJacobian(q, other_link, p_b);
+      if (other_link >= 0) g -= normal.transpose() * pointJacobian(q, X_WL, other_link, p_b);
       G->row(k) = g;
     } else {
       // Touching: no direction from the witnesses; central differences of this pair's distance.

@@ -117,14 +117,30 @@ void SparseLdl::symbolic() {
 }
 
 void SparseLdl::deferOrder() {
-  // AMD's order, each index with a non-positive diagonal (dual_) deferred until its neighbours
-  // with a positive one are eliminated (sparse_ldl.h).
+  // AMD's order, each index with a non-positive diagonal (dual_) deferred until the neighbours
+  // that make its pivot negative are eliminated (sparse_ldl.h): its leaves (positive indices
+  // whose only neighbour it is: an inequality's slack) if it has any, else all of its neighbours
+  // with a positive diagonal.
   const int n = n_;
+  std::vector<int> degree(n, 0);
+  for (int i = 0; i < n; ++i)
+    for (int p = cp_[i]; p < cp_[i + 1]; ++p) degree[i] += ci_[p] != i;
+  auto isLeaf = [&](int j) { return !dual_[j] && degree[j] == 1; };
+  std::vector<char> leaf_waits(n, 0);  // the dual waits for its leaves only
   std::vector<int> waiting_for(n, 0);  // a dual index's neighbours not yet eliminated
   std::vector<char> reached(n, 0);     // AMD's order has passed it
-  for (int i = 0; i < n; ++i)
-    if (dual_[i])
-      for (int p = cp_[i]; p < cp_[i + 1]; ++p) waiting_for[i] += ci_[p] != i && !dual_[ci_[p]];
+  for (int i = 0; i < n; ++i) {
+    if (!dual_[i]) continue;
+    int leaves = 0, positive = 0;
+    for (int p = cp_[i]; p < cp_[i + 1]; ++p) {
+      const int j = ci_[p];
+      if (j == i || dual_[j]) continue;
+      ++positive;
+      leaves += isLeaf(j);
+    }
+    leaf_waits[i] = leaves > 0;
+    waiting_for[i] = leaves > 0 ? leaves : positive;
+  }
   perm_.clear();
   perm_.reserve(n);
   for (int i : amd_) {
@@ -136,7 +152,8 @@ void SparseLdl::deferOrder() {
     perm_.push_back(i);
     for (int p = cp_[i]; p < cp_[i + 1]; ++p) {
       const int j = ci_[p];
-      if (j != i && dual_[j] && --waiting_for[j] == 0 && reached[j]) perm_.push_back(j);
+      if (j == i || !dual_[j] || (leaf_waits[j] && !isLeaf(i))) continue;
+      if (--waiting_for[j] == 0 && reached[j]) perm_.push_back(j);
     }
   }
 }

@@ -8,10 +8,17 @@
 //
 // Method: no pivoting. The order is AMD's (Eigen) on the symmetric pattern, changed once values
 // are known so that every index whose diagonal is not positive (a constraint's multiplier in
-// Ipopt's augmented system [W + S_x, J^T; J, -delta_c]) comes after all of its neighbours with a
-// positive diagonal (the primal variables it couples). With W + S_x positive definite every
-// pivot of a primal index is then positive and every multiplier's negative, bounded away from zero
-// (the matrix is factorized like a quasi-definite one; Vanderbei 1995). Sylvester's law of inertia
+// Ipopt's augmented system) comes after the neighbours that make its pivot negative. For an
+// inequality row, Ipopt's system has the row's slack s (diagonal Sigma_s > 0) coupled to its
+// multiplier alone: once s is eliminated the multiplier's diagonal is -1 / Sigma_s, and with
+// every slack eliminated the rest, [W + S_x, J^T; J, -Sigma_s^-1], is symmetric quasi-definite
+// (W + S_x positive definite here: the objective's Hessian with the ends fixed, plus bound
+// terms), which has an LDL^T with those signs in any order (Vanderbei 1995). So such a multiplier
+// only waits for its slack (a leaf, which AMD eliminates early anyway) and AMD's fill is kept; a
+// multiplier without one (an equality row) waits for all of its neighbours with a positive
+// diagonal, as for a quasi-definite matrix with a zero block. Deferring every multiplier behind
+// all of its primal neighbours had 4x the fill on the Panda's NLPs (210k against 55k entries of
+// L for 6500 rows) with the same iterates. Sylvester's law of inertia
 // makes the count of negative pivots the matrix's count of negative eigenvalues, which Ipopt's
 // inertia correction needs. A pivot lost to cancellation reports the matrix singular; Ipopt then
 // perturbs it (delta_x, delta_c) and factorizes again. Accuracy: Ipopt's iterative refinement

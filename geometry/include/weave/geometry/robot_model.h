@@ -109,6 +109,10 @@ class RobotModel {
   // (world frame). Planar base dofs and mimic joints included. Throws GeometryError on a bad q.
   Eigen::Matrix<double, 6, Eigen::Dynamic> pointJacobian(const Eigen::VectorXd& q, int link,
                                                           const Vector3d& p_W) const;
+  // The same with X_WL = forwardKinematics(q) already at hand (callers taking several Jacobians
+  // at one q).
+  Eigen::Matrix<double, 6, Eigen::Dynamic> pointJacobian(const Eigen::VectorXd& q, const std::vector<Isometry3d>& X_WL,
+                                                          int link, const Vector3d& p_W) const;
 
   // Link pairs (i < j) never checked against each other: links adjacent in the tree once chains
   // of fixed joints are merged, plus pairs where one side has no collision geometry.

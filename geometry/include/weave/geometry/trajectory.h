@@ -187,8 +187,9 @@ class SceneClearance : public ClearanceModel {
                        double* theta_m) const;
   template <class F>
   Eigen::RowVectorXd centralDifferences(const Eigen::VectorXd& q, double h, F f) const;
-  // d(p_W fixed on `link`)/dq, 3 x n.
-  Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, int link, const Vector3d& p_W) const;
+  // d(p_W fixed on `link`)/dq, 3 x n, with X_WL = forwardKinematics(q).
+  Eigen::MatrixXd pointJacobian(const Eigen::VectorXd& q, const std::vector<Isometry3d>& X_WL, int link,
+                                const Vector3d& p_W) const;
   int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
   double floorGap(BodyId b) const;  // smallest gap of b's AABB to the floor's edges (x, y)
   // At most floorGap: the gap of the ball of radius_m around the body's origin (no vertices).
