@@ -71,6 +71,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <numeric>
 #include <set>
 #include <tuple>
@@ -700,15 +701,32 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
   out.hull_volume_m3 = enclosedVolume(out.hull);
   if (!out.closed) {
     // No volume to compare: how far the hull's surface gets from the mesh, sampled at every hull
-    // triangle's centroid and edge midpoints (brute force over the mesh's triangles).
+    // triangle's centroid and edge midpoints (exact over the mesh's triangles; a triangle whose
+    // box is farther than the nearest found so far is skipped, starting from the triangle nearest
+    // to the previous sample: the Panda's link6, 1308 triangles, took 80 ms by brute force, a
+    // sixth of a table-top solve).
+    std::vector<Aabb> boxes(w.triangles.size());
+    for (std::size_t i = 0; i < w.triangles.size(); ++i)
+      for (int v : w.triangles[i]) boxes[i].extend(w.vertices_m[v]);
+    auto distanceTo = [&](const Vector3d& p, std::size_t i) {
+      const auto& m = w.triangles[i];
+      return (p - closestOnTriangle(p, w.vertices_m[m[0]], w.vertices_m[m[1]], w.vertices_m[m[2]])).norm();
+    };
+    std::size_t nearest = 0;
     for (const auto& t : out.hull.triangles) {
       const Vector3d& a = out.hull.vertices_m[t[0]];
       const Vector3d& b = out.hull.vertices_m[t[1]];
       const Vector3d& c = out.hull.vertices_m[t[2]];
       for (const Vector3d& p : {Vector3d((a + b + c) / 3), Vector3d((a + b) / 2), Vector3d((b + c) / 2), Vector3d((c + a) / 2)}) {
-        double d = std::numeric_limits<double>::infinity();
-        for (const auto& m : w.triangles)
-          d = std::min(d, (p - closestOnTriangle(p, w.vertices_m[m[0]], w.vertices_m[m[1]], w.vertices_m[m[2]])).norm());
+        double d = distanceTo(p, nearest);
+        for (std::size_t i = 0; i < boxes.size(); ++i) {
+          const Vector3d gap = (boxes[i].min_m - p).cwiseMax(p - boxes[i].max_m).cwiseMax(0.0);
+          if (gap.squaredNorm() >= d * d) continue;
+          if (const double di = distanceTo(p, i); di < d) {
+            d = di;
+            nearest = i;
+          }
+        }
         out.max_gap_m = std::max(out.max_gap_m, d);
       }
     }
@@ -832,13 +850,19 @@ struct CollisionScene::Impl {
                 for (int i : t)
                   if (i < 0 || i >= nv) fail("triangle index out of range");
               if (b.kind == BodyKind::RobotLink) {
+                // The hull, computed at most once here (both uses below may need it).
+                std::optional<MeshHull> h;
+                auto hullOf = [&]() -> const MeshHull& {
+                  if (!h) h = convexHullOf(*s.mesh);
+                  return *h;
+                };
                 // A closed, nearly convex link mesh is its hull: solid, and GJK instead of BVH.
                 if (GeometryPtr hull = sharedGeometry(s.mesh, MeshGeometry::AcceptedHull, [&]() -> GeometryPtr {
                       try {
-                        const MeshHull h = convexHullOf(*s.mesh);
-                        if (h.closed ? h.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * h.mesh_volume_m3
-                                     : h.max_gap_m <= kRobotHullMaxGap_m)
-                          return makeConvex(h.hull);
+                        const MeshHull& mh = hullOf();
+                        if (mh.closed ? mh.hull_volume_m3 <= (1.0 + kRobotHullVolumeExcess) * mh.mesh_volume_m3
+                                      : mh.max_gap_m <= kRobotHullMaxGap_m)
+                          return makeConvex(mh.hull);
                       } catch (const GeometryError&) {
                         // flat: stays a BVH surface
                       }
@@ -851,7 +875,7 @@ struct CollisionScene::Impl {
                 add(sharedGeometry(s.mesh, MeshGeometry::Bvh, [&] { return makeBvh(*s.mesh); }));
                 proxies.back() = sharedGeometry(s.mesh, MeshGeometry::DistanceHull, [&]() -> GeometryPtr {
                   try {
-                    return makeConvex(convexHullOf(*s.mesh).hull);
+                    return makeConvex(hullOf().hull);
                   } catch (const GeometryError&) {
                     return nullptr;  // flat: no volume to stand for it
                   }

@@ -867,11 +867,15 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   // true problem is inactive. (The NLP's rows use the per-dof sum, a stricter bound than the
   // certificate's, so they might even exclude this point.) It is returned as it is: two
   // waypoints, the same polyline as the evenly spaced points.
-  if (o.shortcut_first && warm.size() == 2 && (!was_straight || certifiedClearance(model, warm) >= o.margin_m) &&
-      replayPath(model, warm, replay_step) < 0) {
-    r.converged = true;
-    r.closed_form = true;
-    return finish(SmoothingStatus::Smoothed, warm, "");
+  if (o.shortcut_first && warm.size() == 2) {
+    // An input that was one segment is measured here (shortcutting certified the others); the
+    // measure is also the result's clearance.
+    const double c = was_straight ? certifiedClearance(model, warm) : std::numeric_limits<double>::quiet_NaN();
+    if ((!was_straight || c >= o.margin_m) && replayPath(model, warm, replay_step) < 0) {
+      r.converged = true;
+      r.closed_form = true;
+      return finish(SmoothingStatus::Smoothed, warm, "", c);
+    }
   }
   const double warm_length = pathLength(warm, W);  // densification keeps the polyline: its length
   warm = densify(model, warm, o, W, deadline);
