@@ -20,7 +20,8 @@
 // --panda-examples LIST: after the tables above, the end-to-end Panda rows (smoothing_panda.h):
 // each problem of LIST (names in examples/panda_table or paths, comma-separated; "default":
 // sussman, three_blocks, blocks4, hanoi4, mixed_heights_tower) solved for seeds 1..--seeds, every
-// plan validated again (failed runs listed; exit code 1 if any).
+// plan validated again (failed runs listed; exit code 1 if any). --arm-ipopt 1: with the arms'
+// motions through Ipopt (weave solve --arm-ipopt).
 // --why 1: every motion that was not smoothed, with its time and the smoother's message, on stderr.
 // "Outside the motions": smoothing_time_s of a run less the time of its motions (smoothing and
 // timing each): building the scene for smoothing and the rest of that stage.
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
   bool all_rows = false, why = false;
   std::string motions_file;
   std::string panda_examples;  // --panda-examples
+  bool arm_ipopt = false;      // --arm-ipopt 1: the Panda examples' arms through Ipopt
   double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
   bool mumps = false;  // --kkt mumps
   double acceleration_weight = -1;  // --acceleration-weight
@@ -164,6 +166,7 @@ int main(int argc, char** argv) {
     else if (a == "--why") why = std::atoi(argv[i + 1]) != 0;
     else if (a == "--motions") motions_file = argv[i + 1];
     else if (a == "--panda-examples") panda_examples = argv[i + 1];
+    else if (a == "--arm-ipopt") arm_ipopt = std::atoi(argv[i + 1]) != 0;
     else if (a == "--band") band = std::atof(argv[i + 1]);
     else if (a == "--kkt") mumps = std::string(argv[i + 1]) == "mumps";
     else if (a == "--acceleration-weight") acceleration_weight = std::atof(argv[i + 1]);
@@ -284,7 +287,7 @@ int main(int argc, char** argv) {
       std::stringstream s(panda_examples);
       for (std::string n; std::getline(s, n, ',');) names.push_back(n);
     }
-    if (weave::bench::pandaExampleRows(names, seeds, time_limit) > 0) return 1;
+    if (weave::bench::pandaExampleRows(names, seeds, time_limit, arm_ipopt) > 0) return 1;
   }
   return 0;
 }

@@ -132,7 +132,7 @@ std::vector<std::string> defaultPandaExamples() {
   return {"sussman", "three_blocks", "blocks4", "hanoi4", "mixed_heights_tower"};
 }
 
-int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double time_limit_s) {
+int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double time_limit_s, bool arm_ipopt) {
   std::printf("\n| Panda problem | solved (validated) | motions | smoothed (closed form) / shortcut (Ipopt longer) / kept | median length reduction (joint space) | "
               "median smoothing ms per motion | median smoothing share of total | median total s | straight-free motions (of checked) | "
               "median / max length ratio to the straight line | median Ipopt iterations / ms per motion | median ms per run outside the motions |\n");
@@ -157,6 +157,7 @@ int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double
       SolverOptions o;  // as `weave solve --seed S --time-limit T` sets them
       o.seed = static_cast<std::uint32_t>(seed);
       o.time_limit_s = time_limit_s;
+      o.arm_ipopt = arm_ipopt;
       const std::string run = label + " seed " + std::to_string(seed);
       SolveResult r;
       try {
