@@ -361,18 +361,6 @@ bool meshAndConvexBoxesDisjoint(const Object* mesh, const Object* convex) {
 }
 
 // The narrow phase of a collision query: the closed form for two upright prisms, FCL otherwise.
-bool narrowCollide(const Object* o1, const Object* o2) {
-  const UprightPrism *a, *b;
-  if (uprightPair(o1, o2, &a, &b)) return intersects(*a, *b, touchingCollides(o1, o2));
-  if ((isBvh(o1) && meshAndConvexBoxesDisjoint(o1, o2)) || (isBvh(o2) && meshAndConvexBoxesDisjoint(o2, o1)))
-    return false;
-  fcl::CollisionRequestd request;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  fcl::CollisionResultd result;
-  fcl::collide(o1, o2, request, result);
-  return result.isCollision();
-}
-
 // Per pair of objects, where GJK's hill climbs ended last time (convex_distance.h): only where
 // a search starts, never what it finds, so entries of objects since freed (their addresses
 // reused) are harmless. Per thread; cleared when it grows large.
@@ -385,6 +373,18 @@ gjk::SupportHints& supportHints(const Object* o1, const Object* o2) {
   thread_local std::unordered_map<std::pair<const Object*, const Object*>, gjk::SupportHints, Hash> hints;
   if (hints.size() > 100000) hints.clear();
   return hints[{o1, o2}];
+}
+
+bool narrowCollide(const Object* o1, const Object* o2) {
+  const UprightPrism *a, *b;
+  if (uprightPair(o1, o2, &a, &b)) return intersects(*a, *b, touchingCollides(o1, o2));
+  if ((isBvh(o1) && meshAndConvexBoxesDisjoint(o1, o2)) || (isBvh(o2) && meshAndConvexBoxesDisjoint(o2, o1)))
+    return false;
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(o1, o2, request, result);
+  return result.isCollision();
 }
 
 PairDistance pairDistance(const Object* o1, const Object* o2) {
@@ -1198,10 +1198,18 @@ std::vector<CollisionPair> CollisionScene::findCollisions(BodyId body) const {
   // through the broad phase: that needs the tree refitted after every move, which was the largest
   // part of a replay (SceneClearance::collisionFree at every 5 mm of a path asks this for each
   // moving body), and a scan of a few hundred AABBs costs less. Ascending `other`: sorted pairs.
+  // Whether a pair is allowed (set lookups) is asked only of bodies whose boxes overlap.
   std::vector<CollisionPair> out;
   for (BodyId other = 0; other < numBodies(); ++other) {
     const Body& o = impl_->bodies[other];
-    if (other == body || !o.enabled || impl_->isAllowed(body, other)) continue;
+    if (other == body || !o.enabled) continue;
+    bool overlap = false;
+    for (const auto& oa : b.objects) {
+      for (const auto& ob : o.objects)
+        if ((overlap = oa->getAABB().overlap(ob->getAABB()))) break;
+      if (overlap) break;
+    }
+    if (!overlap || impl_->isAllowed(body, other)) continue;
     bool hit = false;
     for (const auto& oa : b.objects) {
       for (const auto& ob : o.objects)
