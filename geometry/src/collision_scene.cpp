@@ -361,20 +361,6 @@ bool meshAndConvexBoxesDisjoint(const Object* mesh, const Object* convex) {
 }
 
 // The narrow phase of a collision query: the closed form for two upright prisms, FCL otherwise.
-// Per pair of objects, where GJK's hill climbs ended last time (convex_distance.h): only where
-// a search starts, never what it finds, so entries of objects since freed (their addresses
-// reused) are harmless. Per thread; cleared when it grows large.
-gjk::SupportHints& supportHints(const Object* o1, const Object* o2) {
-  struct Hash {
-    std::size_t operator()(const std::pair<const Object*, const Object*>& k) const {
-      return std::hash<const void*>()(k.first) * 31u + std::hash<const void*>()(k.second);
-    }
-  };
-  thread_local std::unordered_map<std::pair<const Object*, const Object*>, gjk::SupportHints, Hash> hints;
-  if (hints.size() > 100000) hints.clear();
-  return hints[{o1, o2}];
-}
-
 bool narrowCollide(const Object* o1, const Object* o2) {
   const UprightPrism *a, *b;
   if (uprightPair(o1, o2, &a, &b)) return intersects(*a, *b, touchingCollides(o1, o2));
@@ -387,7 +373,18 @@ bool narrowCollide(const Object* o1, const Object* o2) {
   return result.isCollision();
 }
 
-PairDistance pairDistance(const Object* o1, const Object* o2) {
+// Per pair of objects, where GJK's hill climbs ended last time (convex_distance.h): only where
+// a search starts. Kept per scene, so that a scene's answers depend only on its own queries
+// (results can differ in the last digits with where a climb starts, on shapes with parallel
+// faces); entries of objects since freed (their addresses reused) are harmless.
+struct ObjectPairHash {
+  std::size_t operator()(const std::pair<const Object*, const Object*>& k) const {
+    return std::hash<const void*>()(k.first) * 31u + std::hash<const void*>()(k.second);
+  }
+};
+using SupportHintMap = std::unordered_map<std::pair<const Object*, const Object*>, gjk::SupportHints, ObjectPairHash>;
+
+PairDistance pairDistance(const Object* o1, const Object* o2, SupportHintMap& hints) {
   if (const UprightPrism *a, *b; uprightPair(o1, o2, &a, &b)) return prismDistance(o1, o2, *a, *b);
   if (isBvh(o1)) return meshDistance(o1, o2);
   if (isBvh(o2)) {  // FCL does not swap its answer back for (shape, mesh): keep the mesh first
@@ -406,12 +403,9 @@ PairDistance pairDistance(const Object* o1, const Object* o2) {
   if (const gjk::ConvexShape a = gjk::convexShapeOf(*o1), b = gjk::convexShapeOf(*o2);
       a.kind != Kind::None && b.kind != Kind::None && (a.kind == Kind::Polytope || b.kind == Kind::Polytope)) {
     const gjk::ConvexDistance d =
-        gjk::convexDistance(a, o1->getTransform(), b, o2->getTransform(), kGjkTolerance, kTouch, &supportHints(o1, o2));
+        gjk::convexDistance(a, o1->getTransform(), b, o2->getTransform(), kGjkTolerance, kTouch, &hints[{o1, o2}]);
     if (d.separated) return {d.distance_m, d.p_W_a, d.p_W_b};
-    if (contactPenetration(o1, o2, &out)) return out;
-    out.d = 0.0;  // touching
-    out.p1 = out.p2 = 0.5 * (o1->getTranslation() + o2->getTranslation());
-    return out;
+    // Touching or overlapping: FCL's answer, as for the other pairs.
   }
   const bool ok = fclDistance(o1, o2, &out);
   if (ok && out.d > kTouch) return out;
@@ -699,7 +693,9 @@ MeshHull convexHullOf(const TriangleMesh& mesh) {
       if (used.emplace(i, static_cast<int>(out.hull.vertices_m.size())).second) out.hull.vertices_m.push_back(w.vertices_m[i]);
   for (const auto& t : tris) out.hull.triangles.push_back({used[t[0]], used[t[1]], used[t[2]]});
   out.hull_volume_m3 = enclosedVolume(out.hull);
-  if (!out.closed) {
+  if (!out.closed && w.triangles.empty()) {
+    out.max_gap_m = std::numeric_limits<double>::infinity();  // nothing of the mesh is left to be near
+  } else if (!out.closed) {
     // No volume to compare: how far the hull's surface gets from the mesh, sampled at every hull
     // triangle's centroid and edge midpoints (exact over the mesh's triangles; a triangle whose
     // box is farther than the nearest found so far is skipped, starting from the triangle nearest
@@ -775,6 +771,7 @@ struct CollisionScene::Impl {
   std::vector<Robot> robots;
   std::unordered_map<std::string, BodyId> by_name;
   std::set<std::pair<BodyId, BodyId>> allowed;  // explicit allowCollision pairs (a < b)
+  mutable SupportHintMap support_hints;          // GJK's starting vertices (pairDistance)
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
       std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
   // Moved objects whose broad-phase leaves are refitted lazily, before the manager's next use
@@ -1020,7 +1017,7 @@ struct CollisionScene::Impl {
     for (const auto& [lower, oa, ob] : pairs) {
       // AABB distance is 0 when they overlap, so a negative best never prunes overlapping ones.
       if (lower > 0.0 && lower >= best) break;
-      const PairDistance pd = pairDistance(oa, ob);
+      const PairDistance pd = pairDistance(oa, ob, support_hints);
       if (pd.d < r.distance_m) {
         r.distance_m = pd.d;
         r.p_W_a = pd.p1;

@@ -275,12 +275,20 @@ ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, cons
   }
   Vector3d v = s.v[0].w;
   double vv = v.squaredNorm();
+  // ||v|| is an upper bound of the distance, v.w / ||v|| a lower one. Where the loop ends other
+  // than by closing that gap to tolerance_m (no progress left in floating point, a repeated
+  // vertex: nearly parallel faces) the best lower bound is the distance, not ||v||.
+  double lower = 0.0;
+  bool converged = false;
   for (int it = 0; it < kMaxIterations; ++it) {
     if (vv <= touch_m * touch_m) return out;  // the cores touch or overlap
     const Vector3d pa = support(a, X_WA, -v, hint_a), pb = support(b, X_WB, v, hint_b);
     const Vector3d w = pa - pb;
-    // ||v|| is an upper bound of the distance, v.w / ||v|| a lower one.
-    if (vv - v.dot(w) <= tolerance_m * std::sqrt(vv)) break;
+    lower = std::max(lower, v.dot(w) / std::sqrt(vv));
+    if (vv - v.dot(w) <= tolerance_m * std::sqrt(vv)) {
+      converged = true;
+      break;
+    }
     bool repeated = false;
     for (int i = 0; i < s.size; ++i) repeated = repeated || (s.v[i].w - w).squaredNorm() <= 1e-24;
     if (repeated) break;
@@ -301,9 +309,10 @@ ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, cons
   const double ra = a.kind == ConvexShape::Kind::Sphere ? a.radius_m : 0.0;
   const double rb = b.kind == ConvexShape::Kind::Sphere ? b.radius_m : 0.0;
   const double core = std::sqrt(vv);
-  if (core - ra - rb <= touch_m) return out;
+  const double core_distance = converged ? core : lower;
+  if (core_distance - ra - rb <= touch_m) return out;
   out.separated = true;
-  out.distance_m = core - ra - rb;
+  out.distance_m = core_distance - ra - rb;
   for (int i = 0; i < s.size; ++i) {
     out.p_W_a += s.lambda[i] * s.v[i].a;
     out.p_W_b += s.lambda[i] * s.v[i].b;

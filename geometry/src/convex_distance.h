@@ -66,8 +66,11 @@ struct SupportHints {
   int a = 0, b = 0;
 };
 
-// Stops when the distance is known to within tolerance_m (the returned distance is the length
-// of a point of the Minkowski difference, so at most tolerance_m above the true one).
+// Stops when the distance is known to within tolerance_m (the returned distance is then the
+// length of a point of the Minkowski difference, at most tolerance_m above the true one), or
+// when floating point allows no more progress (nearly parallel faces): then the distance is the
+// best lower bound found (below the true one; the witness points may be up to about 1e-7 m
+// farther apart than it).
 ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
                               const Isometry3d& X_WB, double tolerance_m, double touch_m,
                               SupportHints* hints = nullptr);

@@ -126,7 +126,7 @@ void SparseLdl::deferOrder() {
   for (int i = 0; i < n; ++i)
     for (int p = cp_[i]; p < cp_[i + 1]; ++p) degree[i] += ci_[p] != i;
   auto isLeaf = [&](int j) { return !dual_[j] && degree[j] == 1; };
-  std::vector<char> leaf_waits(n, 0);  // the dual waits for its leaves only
+  std::vector<char> leaf_waits(n, 0);  // the dual waits for its leaves only (not in the strict order)
   std::vector<int> waiting_for(n, 0);  // a dual index's neighbours not yet eliminated
   std::vector<char> reached(n, 0);     // AMD's order has passed it
   for (int i = 0; i < n; ++i) {
@@ -138,8 +138,8 @@ void SparseLdl::deferOrder() {
       ++positive;
       leaves += isLeaf(j);
     }
-    leaf_waits[i] = leaves > 0;
-    waiting_for[i] = leaves > 0 ? leaves : positive;
+    leaf_waits[i] = leaves > 0 && !strict_;
+    waiting_for[i] = leaf_waits[i] ? leaves : positive;
   }
   perm_.clear();
   perm_.reserve(n);
@@ -180,12 +180,29 @@ int SparseLdl::factorize(const double* values) {
   for (int i = 0; i < n; ++i) signs_[i] = !(cx_[diag_[i]] > 0.0);
   if (perm_.empty() || signs_ != dual_) {
     dual_.swap(signs_);
+    strict_ = false;
     deferOrder();
     symbolic();
   }
+  int negative = numeric();
+  // The order that keeps AMD's fill lets a multiplier's pivot be as small as -1 / Sigma_s: with
+  // very large slack terms the primal pivots after it can cancel to roundoff (seen from about
+  // Sigma_s = 1e13 in review). Before calling the matrix singular, the order that defers every
+  // multiplier behind all of its primal neighbours is tried (kept while the signs stay).
+  if (negative < 0 && !strict_) {
+    strict_ = true;
+    deferOrder();
+    symbolic();
+    negative = numeric();
+  }
+  factored_ = negative >= 0;
+  return negative;
+}
 
-  // Numeric, row by row of L (up-looking): row k's pattern is the union of the tree paths from
-  // the entries of column k of the permuted matrix.
+int SparseLdl::numeric() {
+  const int n = n_;
+  // Row by row of L (up-looking): row k's pattern is the union of the tree paths from the
+  // entries of column k of the permuted matrix.
   int negative = 0;
   for (int k = 0; k < n; ++k) {
     y_[k] = 0.0;
@@ -225,7 +242,6 @@ int SparseLdl::factorize(const double* values) {
     if (!std::isfinite(d_[k]) || !(std::abs(d_[k]) > kPivotTolerance * scale)) return -1;
     negative += d_[k] < 0.0;
   }
-  factored_ = true;
   return negative;
 }
 

@@ -18,7 +18,9 @@
 // multiplier without one (an equality row) waits for all of its neighbours with a positive
 // diagonal, as for a quasi-definite matrix with a zero block. Deferring every multiplier behind
 // all of its primal neighbours had 4x the fill on the Panda's NLPs (210k against 55k entries of
-// L for 6500 rows) with the same iterates. Sylvester's law of inertia
+// L for 6500 rows) with the same iterates; it is still the order tried before a matrix is called
+// singular (a multiplier's pivot is then only -1 / Sigma_s, and with slack terms above about
+// 1e13 the primal pivots after it can cancel to roundoff). Sylvester's law of inertia
 // makes the count of negative pivots the matrix's count of negative eigenvalues, which Ipopt's
 // inertia correction needs. A pivot lost to cancellation reports the matrix singular; Ipopt then
 // perturbs it (delta_x, delta_c) and factorizes again. Accuracy: Ipopt's iterative refinement
@@ -63,8 +65,9 @@ class SparseLdl {
                         double* rhs, double* work);
 
  private:
-  void deferOrder();  // perm_ from amd_ and dual_
+  void deferOrder();  // perm_ from amd_ and dual_ (and strict_)
   void symbolic();    // parent_, lnz_, lp_ and the arrays of L sized, for perm_
+  int numeric();      // the factor for perm_ from cx_: the count of negative pivots, or -1
 
   int n_ = 0;
   // Full symmetric pattern in compressed columns (both triangles, the diagonal once); map_[t] is
@@ -77,6 +80,7 @@ class SparseLdl {
   std::vector<int> pattern_, flag_;
   std::vector<char> dual_, signs_;  // the signs perm_ was made for; this factorization's
   bool factored_ = false;  // the last factorize succeeded
+  bool strict_ = false;    // every multiplier after all of its primal neighbours (sparse_ldl.h)
 };
 
 // Makes Ipopt's linear_solver "ma27" use SparseLdl (Ipopt's HSL loader, LSL_setMA27), once per

@@ -10,6 +10,7 @@
 #include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -175,6 +176,44 @@ TEST(ConvexDistance, AgreesWithFclNearContact) {
     ++tested;
   }
   EXPECT_GT(tested, 1000);
+}
+
+// Nearly parallel faces (a box's hull a small gap above a box, turned by 1e-7 to 1e-3 rad), where
+// GJK runs out of floating-point progress: the distance never exceeds the exact distance of
+// the hull's nearest vertex to the box (an upper bound of the true one) and is within the tilt's
+// reach of the gap (a lower bound); the pair is never called touching at gaps of 0.1 mm and up.
+TEST(ConvexDistance, NearlyParallelFacesKeepABound) {
+  const Vector3d half(0.1, 0.07, 0.05);
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  for (int i = 0; i < 8; ++i)
+    vertices->emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(), (i & 4) ? half.z() : -half.z());
+  // The cube's 12 triangles (outward), over the corner indices above.
+  const std::vector<std::array<int, 3>> tris = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                                                {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& t : tris) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  auto hull = std::make_shared<gjk::SupportConvex>(vertices, static_cast<int>(tris.size()), faces);
+  auto box = std::make_shared<fcl::Boxd>(0.3, 0.2, 0.1);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 20000; ++k) {
+    const double gap = 1e-4 * std::pow(100.0, u(rng)), tilt = 1e-7 * std::pow(1e4, u(rng));
+    const Isometry3d X_WB = Isometry3d::Identity();
+    const Isometry3d X_WA = poseFromXyzRpy({0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5), 0.05 + half.z() + gap},
+                                           {tilt * (u(rng) - 0.5), tilt * (u(rng) - 0.5), 0.3 * (u(rng) - 0.5)});
+    fcl::CollisionObjectd oa(hull, X_WA), ob(box, X_WB);
+    const gjk::ConvexDistance d =
+        gjk::convexDistance(gjk::convexShapeOf(oa), X_WA, gjk::convexShapeOf(ob), X_WB, 1e-9, 1e-9);
+    const std::string what = "case " + std::to_string(k) + ": gap " + std::to_string(gap) + ", tilt " + std::to_string(tilt);
+    ASSERT_TRUE(d.separated) << what;
+    double upper = std::numeric_limits<double>::infinity();
+    for (const auto& v : *vertices) {
+      const Vector3d p = X_WA * v;  // the box B is axis-aligned at the origin, half sizes 0.15, 0.1, 0.05
+      upper = std::min(upper, (p.cwiseAbs() - Vector3d(0.15, 0.1, 0.05)).cwiseMax(0.0).norm());
+    }
+    EXPECT_LE(d.distance_m, upper + 1e-9) << what;  // the tolerance: ||v|| may stop that far above
+    EXPECT_GE(d.distance_m, gap - 2 * half.norm() * tilt - 1e-9) << what;
+  }
 }
 
 // The hill climb finds the true extreme vertex from any start.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -83,6 +84,30 @@ TEST(SparseLdl, SolvesIpoptShapedKktSystemsAndCountsTheirNegativeEigenvalues) {
     const double residual = (M * x - b).norm() / (M.norm() * x.norm() + b.norm());
     EXPECT_LT(residual, 1e-12) << "trial " << trial;
   }
+}
+
+// Slack terms up to 1e16 (late interior-point iterations): a multiplier ordered right after its
+// slack has a pivot of only -1 / Sigma_s, and the primal pivots after it can cancel to
+// roundoff; the factorization then retries with every multiplier behind its primal neighbours
+// instead of calling the matrix singular (found in review: 32 % of such systems at 1e16).
+TEST(SparseLdl, HugeSlackTermsAreNotCalledSingular) {
+  std::mt19937 rng(13);
+  int huge = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int waypoints = 4 + trial % 13, dofs = 1 + trial % 3, m = 3 + (trial * 5) % 30;
+    Triplets t = chainKkt(waypoints, dofs, m, 0.0, 2.0, rng);
+    // The slacks' diagonals (after the x block) to 1e8 .. 1e16.
+    const int nx = waypoints * dofs;
+    for (std::size_t k = 0; k < t.rows.size(); ++k)
+      if (t.rows[k] == t.cols[k] && t.rows[k] >= nx && t.rows[k] < nx + m) {
+        t.values[k] = std::pow(10.0, 8.0 + 8.0 * std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+        huge += t.values[k] > 1e13;
+      }
+    SparseLdl f;
+    f.analyze(t.n, t.rows.data(), t.cols.data(), static_cast<int>(t.rows.size()));
+    EXPECT_EQ(f.factorize(t.values.data()), m) << "trial " << trial;
+  }
+  EXPECT_GT(huge, 100);
 }
 
 TEST(SparseLdl, CountsNegativeCurvatureOfAnIndefiniteHessian) {

@@ -6,6 +6,8 @@
 // (X_LB) and moves with it until detached. Collision between two bodies is checked unless the
 // pair is allowed: static-static pairs, a robot's disabled link pairs, an attached body and the
 // link that holds it, and pairs named with allowCollision(). Disabled bodies take part in nothing.
+// Queries keep caches (upright prisms per object, GJK's starting vertices per pair): one scene is
+// not for concurrent use, even through const methods.
 //
 //   using namespace weave::geometry;
 //   CollisionScene scene;
