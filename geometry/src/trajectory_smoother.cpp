@@ -195,6 +195,10 @@ double rowBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen:
   return c;
 }
 
+// Ipopt's path is not used where it is longer than this times a collision-free warm start (the
+// shortcut path is kept): at most the 1.1 of the target for free straight lines (issue 7).
+constexpr double kDetour = 1.1;
+
 // Solves with the active set grown by violated rows at most this often.
 constexpr int kMaxRounds = 4;
 // Stall test (SmoothingOptions::stall_iterations): the constraint violation's minimum over the
@@ -840,7 +844,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     r.length_after = pathLength(r.path, W);
     // Past the deadline the path is not certified (that can take seconds on meshes): 0 then.
     if (std::isnan(clearance)) clearance = Clock::now() < deadline ? certifiedClearance(model, r.path) : 0.0;
-    r.min_clearance_m = clearance;
+    r.min_clearance_m = std::max(0.0, clearance);  // a bound that proves nothing: not certified
     r.time_s = secondsSince(t0);
     return r;
   };
@@ -968,12 +972,20 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       // (Ipopt trades length for less acceleration, e.g. swinging wide around a corner the warm
       // start hugs) is not used; the shortcut path follows (the warm start itself when it was
       // shortcut first). A warm start closer than the margin is no solution: moving away from
-      // the obstacle may take a longer path.
+      // the obstacle may take a longer path. But not much longer than a warm start that is
+      // collision-free: beyond kDetour times its length the warm start is kept (the shortcut
+      // path, with its smaller clearance, which the result reports) rather than a detour (an
+      // arm's fingers 2.9 mm from the object they left, 3 mm asked: Ipopt's path was 72 % longer
+      // than the straight line, Panda mixed_heights_tower seed 2).
       const double length = pathLength(s, W);
-      if (length > warm_length * (1 + 1e-9) && warmKeepsMargin()) {
+      const bool longer = length > warm_length * (1 + 1e-9);
+      const bool keeps = longer && warmKeepsMargin();
+      const bool detour = !keeps && length > kDetour * warm_length && replayPath(model, warm, replay_step) < 0;
+      if (keeps || detour) {
         r.ipopt_longer = true;
         std::ostringstream m;
-        m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << "); not used";
+        m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << (keeps ? ")" : ", collision-free though closer than the margin)")
+          << " by " << std::lround(100 * (length / warm_length - 1)) << " %; not used";
         why = m.str();
       } else if (const double c = certifiedClearanceOf(model, candidate_samples); !(c > 0.0)) {
         why = "Ipopt's path is not certified collision-free (clearance bound " + std::to_string(c) + " m)";

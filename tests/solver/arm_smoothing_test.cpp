@@ -21,6 +21,7 @@ namespace {
 
 const std::string kSussman = WEAVE_SOURCE_DIR "/examples/panda_table/sussman.yaml";
 const std::string kThreeBlocks = WEAVE_SOURCE_DIR "/examples/panda_table/three_blocks.yaml";
+const std::string kMixedTower = WEAVE_SOURCE_DIR "/examples/panda_table/mixed_heights_tower.yaml";
 const std::string kPandaMeshes = "/work/shared/robots/franka_panda/meshes/collision/";
 
 // ---- convex hulls ----
@@ -56,6 +57,14 @@ TEST(ConvexHull, PointsInsideAreNotOnTheHullAndFlatMeshesAreRejected) {
   flat.vertices_m = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
   flat.triangles = {{0, 1, 2}, {1, 3, 2}};
   EXPECT_THROW(geometry::convexHullOf(flat), geometry::GeometryError);
+  // Every triangle degenerate (found in review: the gap's search read a triangle that welding
+  // had removed): no surface to be near, the hull of the points is not the mesh.
+  geometry::TriangleMesh degenerate;
+  degenerate.vertices_m = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  degenerate.triangles = {{0, 0, 1}, {2, 3, 3}};
+  const geometry::MeshHull d = geometry::convexHullOf(degenerate);
+  EXPECT_FALSE(d.closed);
+  EXPECT_TRUE(std::isinf(d.max_gap_m));
 }
 
 // The Panda's collision meshes but link6 are closed and nearly convex: their hulls add little
@@ -183,6 +192,18 @@ void expectTimedArmPlan(const Problem& p, const Plan& plan, bool smoothed) {
 
 class ArmSmoothingTest : public testing::TempDirTest {};
 
+// The problem solved with `seed` by default (the arms' replay shortcut) and with arm_ipopt; both
+// found plans with the same motions (checked here).
+std::pair<SolveResult, SolveResult> solveBothWays(const Problem& p, std::uint32_t seed) {
+  SolverOptions o = armOptions(seed);
+  std::pair<SolveResult, SolveResult> out{solve(p, o), {}};
+  o.arm_ipopt = true;
+  out.second = solve(p, o);
+  EXPECT_EQ(out.first.status, SolveStatus::PlanFound) << out.first.reason;
+  EXPECT_EQ(out.first.plan.stats.motions.size(), out.second.plan.stats.motions.size());
+  return out;
+}
+
 TEST_F(ArmSmoothingTest, SussmanMotionsAreSmoothedTimedAndValid) {
   const Problem p = loadProblem(kSussman);
   const SolveResult r = solve(p, armOptions(1));
@@ -214,14 +235,10 @@ TEST_F(ArmSmoothingTest, ThreeBlocksMotionsAreSmoothedTimedAndValid) {
 // replay shortcut of the same plan by more than a percent, and the plan's total is shorter.
 TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
   const Problem p = loadProblem(kThreeBlocks);
-  SolverOptions o = armOptions(2);
-  const SolveResult shortcut = solve(p, o);
-  o.arm_ipopt = true;
-  const SolveResult r = solve(p, o);
+  const auto [shortcut, r] = solveBothWays(p, 2);
   ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;
-  ASSERT_EQ(shortcut.status, SolveStatus::PlanFound) << shortcut.reason;
-  expectTimedArmPlan(p, r.plan, true);
   ASSERT_EQ(r.plan.stats.motions.size(), shortcut.plan.stats.motions.size());
+  expectTimedArmPlan(p, r.plan, true);
   int through_ipopt = 0;
   double total = 0.0, total_shortcut = 0.0;
   for (std::size_t k = 0; k < r.plan.stats.motions.size(); ++k) {
@@ -242,6 +259,28 @@ TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
   }
   EXPECT_GT(through_ipopt, 0);
   EXPECT_LT(total, total_shortcut);
+}
+
+// Ipopt's path is at most 1.1 times as long as the default's replay shortcut: in seed 2 of
+// mixed_heights_tower the fingers pass 2.9 mm from the block they left, under the 3 mm margin,
+// and keeping the margin took a joint path 72 % longer than the collision-free straight line;
+// the straight line is kept there (status shortcut, and the message says why). (Elsewhere a
+// path may be a few percent longer than the planner's to keep the margin: not asserted here.)
+TEST_F(ArmSmoothingTest, ArmIpoptKeepsAFreeStraightLineOverALongDetour) {
+  const Problem p = loadProblem(kMixedTower);
+  const auto [shortcut, r] = solveBothWays(p, 2);
+  ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;
+  ASSERT_EQ(r.plan.stats.motions.size(), shortcut.plan.stats.motions.size());
+  const ValidationResult v = validatePlan(p, r.plan);
+  EXPECT_TRUE(v.ok) << v.message;
+  int kept = 0;
+  for (std::size_t k = 0; k < r.plan.stats.motions.size(); ++k) {
+    const MotionSmoothing& m = r.plan.stats.motions[k];
+    const MotionSmoothing& s = shortcut.plan.stats.motions[k];
+    EXPECT_LE(m.length_after_m, 1.1 * s.length_after_m) << "action " << m.action << ": " << m.message;
+    kept += m.message.find("collision-free though closer than the margin") != std::string::npos;
+  }
+  EXPECT_GE(kept, 1);
 }
 
 TEST_F(ArmSmoothingTest, NoSmoothKeepsThePathsButTimesThem) {

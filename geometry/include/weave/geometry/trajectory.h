@@ -102,7 +102,8 @@ class ClearanceModel {
 // with the robot link that holds it; the caller attaches them with scene.attach first) are the
 // moving bodies. Terms: every moving body against everything else it may collide with (its
 // speed bound: every joint between its link and the root), first, in that order; then every pair of
-// moving bodies the scene checks against each other (not an allowed pair), whose distance only
+// moving bodies the scene checks against each other (not an allowed pair when the SceneClearance
+// is made: allow or disallow pairs before, not while it is in use), whose distance only
 // the joints below the last link both hang from change (the joints above move both rigidly
 // together): their speed bounds over those joints only. For an arm, whose links are centimetres
 // from each other (the Panda's link5 and link7: about 2 cm) but far from most obstacles, this is
@@ -289,7 +290,9 @@ struct SmoothingResult {
   double length_before = 0.0;  // W-metric path length
   double length_after = 0.0;
   // Certified lower bound of the clearance along the returned path (certifiedClearance). Meters.
-  // 0 (not certified) for a result returned past the deadline.
+  // 0 (not certified) for a result returned past the deadline, or where the bound is not
+  // positive (a path closer than the certificate's resolution, about 5 mm, that still replays
+  // free: a kept straight line).
   double min_clearance_m = 0.0;
   int waypoints = 0;  // of the optimized (densified) path
   // Ipopt converged. When it did not but saw a feasible point that improves on the warm start,
