@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -985,7 +986,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
         r.ipopt_longer = true;
         std::ostringstream m;
         m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << (keeps ? ")" : ", collision-free though closer than the margin)")
-          << " by " << std::lround(100 * (length / warm_length - 1)) << " %; not used";
+          << " by " << std::fixed << std::setprecision(1) << 100 * (length / warm_length - 1) << " %; not used";
         why = m.str();
       } else if (const double c = certifiedClearanceOf(model, candidate_samples); !(c > 0.0)) {
         why = "Ipopt's path is not certified collision-free (clearance bound " + std::to_string(c) + " m)";
