@@ -144,11 +144,19 @@ double certifiedClearanceOf(const ClearanceModel& m, const std::vector<Sample>& 
   return c;
 }
 
-// The certificate of every row (segment i, term k) at i * K + k: (d_k(q_i) + d_k(q_{i+1}) -
-// delta_k) / 2 with delta_k the model's segmentMotionBound, compared with `need` (one per row):
-// a row whose per-dof sum with the static speeds (at most the certificate, at no kinematics
-// cost) already reaches its need gets that value instead. So each entry is >= need exactly
-// when the certificate is.
+// Term k's certificate on the segment a -> b, (d_a + d_b - delta_k) / 2 with delta_k the
+// model's segmentMotionBound, where it could be below `need`: the per-dof sum with the static
+// speeds is at least delta_k (at no kinematics cost), so where it already reaches `need` that
+// value is returned instead. Either way the result is >= need exactly when the certificate is.
+double certificateVs(const ClearanceModel& m, int k, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double d_a,
+                     double d_b, double need) {
+  const double sum = 0.5 * (d_a + d_b);
+  const double fast = sum - 0.5 * (m.pointSpeedBound(k).array() * (b - a).array().abs()).sum();
+  return fast >= need ? fast : sum - 0.5 * m.segmentMotionBound(k, a, b);
+}
+
+// The certificate of every row (segment i, term k) at i * K + k against its `need`
+// (certificateVs: each entry is >= need exactly when the certificate is).
 // The distances at the waypoints are left in `samples` when given (for certifiedClearance).
 std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, const std::vector<double>& need,
                                     std::vector<Sample>* samples = nullptr) {
@@ -161,11 +169,8 @@ std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, c
   }
   std::vector<double> out;
   for (std::size_t i = 0; i + 1 < path.size(); ++i)
-    for (int k = 0; k < K; ++k) {
-      const double sum = 0.5 * (d[i][k] + d[i + 1][k]);
-      const double fast = sum - 0.5 * (m.pointSpeedBound(k).array() * (path[i + 1] - path[i]).array().abs()).sum();
-      out.push_back(fast >= need[out.size()] ? fast : sum - 0.5 * m.segmentMotionBound(k, path[i], path[i + 1]));
-    }
+    for (int k = 0; k < K; ++k)
+      out.push_back(certificateVs(m, k, path[i], path[i + 1], d[i][k], d[i + 1][k], need[out.size()]));
   return out;
 }
 
@@ -356,13 +361,10 @@ class SmoothingNlp : public Ipopt::TNLP {
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
       g[r] = 0.5 * (D_[i][k] + D_[i + 1][k] - dl);
       // The certificate itself, with |dq| for the slack: what decides feasibility below (only its
-      // sign is used). The per-dof sum with the static L is at least the certificate's bound, so
-      // where it already keeps the margin the certificate does too, without its kinematics.
+      // sign is used, so a row certificateVs clears cheaply needs no kinematics).
       if (worst < 0.0) continue;
-      double dq_sum = 0.0;
-      for (int j = 0; j < n_; ++j) dq_sum += L[j] * std::abs(q_[i + 1][j] - q_[i][j]);
-      const double base = 0.5 * (D_[i][k] + D_[i + 1][k]) - row_margin_[i * K_ + k];
-      if (base - 0.5 * dq_sum < 0.0) worst = std::min(worst, base - 0.5 * trueDelta(k, i));
+      const double need = row_margin_[i * K_ + k];
+      worst = std::min(worst, certificateVs(m_, k, q_[i], q_[i + 1], D_[i][k], D_[i + 1][k], need) - need);
     }
     for (const Move& mv : moves_) {
       const double dq = q_[mv.i + 1][mv.j] - q_[mv.i][mv.j];
@@ -513,8 +515,6 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
   bool interior(int i) const { return i > 0 && i < N_ - 1; }
 
-  // The certificate's motion bound of term k on segment i (at most the rows' per-dof sum).
-  double trueDelta(int k, int i) const { return m_.segmentMotionBound(k, q_[i], q_[i + 1]); }
 
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
   // point (>= 0: feasible); D_ is current
@@ -538,10 +538,8 @@ class SmoothingNlp : public Ipopt::TNLP {
     double worst = std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < N_; ++i)
       for (int k = 0; k < K_; ++k) {
-        const double base = 0.5 * (d[i][k] + d[i + 1][k]) - row_margin_[i * K_ + k];
-        const double fast =
-            base - 0.5 * (m_.pointSpeedBound(k).array() * (q[i + 1] - q[i]).array().abs()).sum();
-        worst = std::min(worst, fast >= 0.0 ? fast : base - 0.5 * m_.segmentMotionBound(k, q[i], q[i + 1]));
+        const double need = row_margin_[i * K_ + k];
+        worst = std::min(worst, certificateVs(m_, k, q[i], q[i + 1], d[i][k], d[i + 1][k], need) - need);
       }
     return worst;
   }
