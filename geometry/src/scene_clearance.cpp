@@ -288,7 +288,8 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
       int common = a.link;
       if (shared > 0) common = model_.joints()[a.chain[a.chain.size() - shared].joint].child_link;
       else
-        while (model_.links()[common].parent_joint >= 0) common = model_.joints()[model_.links()[common].parent_joint].parent_link;
+        while (model_.links()[common].parent_joint >= 0)
+          common = model_.joints()[model_.links()[common].parent_joint].parent_link;
       t.what = {a.id, b.id, common};
       t.L = Eigen::VectorXd::Zero(model_.numDofs());
       for (const auto& [mv, below] : {std::pair{&a, t.below_a}, std::pair{&b, t.below_b}})

@@ -983,7 +983,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       if (keeps || detour) {
         r.ipopt_longer = true;
         std::ostringstream m;
-        m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length << (keeps ? ")" : ", collision-free though closer than the margin)")
+        m << "Ipopt's path (length " << length << ") is longer than its warm start (" << warm_length
+          << (keeps ? ")" : ", collision-free though closer than the margin)")
           << " by " << std::fixed << std::setprecision(1) << 100 * (length / warm_length - 1) << " %; not used";
         why = m.str();
       } else if (const double c = certifiedClearanceOf(model, candidate_samples); !(c > 0.0)) {
