@@ -37,18 +37,21 @@ struct Simplex {
     return p;
   }
 
-  void keep(std::initializer_list<std::pair<int, double>> kept) {
-    std::array<SimplexVertex, 4> nv;
-    std::array<double, 4> nl{};
-    int n = 0;
-    for (const auto& [i, l] : kept) {
-      nv[n] = v[i];
-      nl[n] = l;
-      ++n;
+  // Keeps vertices index[0 .. count) with those weights, in that order.
+  void keep(const int* index, const double* weight, int count) {
+    std::array<SimplexVertex, 4> kept;
+    for (int k = 0; k < count; ++k) kept[k] = v[index[k]];
+    for (int k = 0; k < count; ++k) {
+      v[k] = kept[k];
+      lambda[k] = weight[k];
     }
-    v = nv;
-    lambda = nl;
-    size = n;
+    size = count;
+  }
+  void keep(int i, double weight) { keep(&i, &weight, 1); }
+  void keep(int i, double wi, int j, double wj) {
+    const int index[2] = {i, j};
+    const double weight[2] = {wi, wj};
+    keep(index, weight, 2);
   }
 
   // Closest point on triangle (i, j, k) to the origin, as weights over those vertices.
@@ -110,11 +113,7 @@ struct Simplex {
     return result({{i, 1 - s - t}, {j, s}, {k, t}});
   }
 
-  void keepTriangle(const TriangleResult& r) {
-    if (r.count == 1) keep({{r.index[0], r.weight[0]}});
-    else if (r.count == 2) keep({{r.index[0], r.weight[0]}, {r.index[1], r.weight[1]}});
-    else keep({{r.index[0], r.weight[0]}, {r.index[1], r.weight[1]}, {r.index[2], r.weight[2]}});
-  }
+  void keepTriangle(const TriangleResult& r) { keep(r.index.data(), r.weight.data(), r.count); }
 
   // Reduces the simplex to the face closest to the origin. False: the origin is inside the
   // tetrahedron (the shapes overlap).
@@ -125,9 +124,9 @@ struct Simplex {
         const Vector3d e = v[1].w - v[0].w;
         const double ee = e.squaredNorm();
         const double t = ee > 0 ? -v[0].w.dot(e) / ee : 0.0;
-        if (t <= 0) keep({{0, 1.0}});
-        else if (t >= 1) keep({{1, 1.0}});
-        else keep({{0, 1 - t}, {1, t}});
+        if (t <= 0) keep(0, 1.0);
+        else if (t >= 1) keep(1, 1.0);
+        else keep(0, 1 - t, 1, t);
         return true;
       }
       case 3: keepTriangle(closestOnTriangle(0, 1, 2)); return true;
@@ -162,7 +161,7 @@ struct Simplex {
 // extreme vertex from one call to the next.
 Vector3d support(const ConvexShape& s, const Isometry3d& X_WS, const Vector3d& d_W, int& hint) {
   const Vector3d d = X_WS.linear().transpose() * d_W;
-  Vector3d p_S;
+  Vector3d p_S = Vector3d::Zero();
   switch (s.kind) {
     case ConvexShape::Kind::Box:
       p_S = Vector3d(d.x() >= 0 ? s.half_m.x() : -s.half_m.x(), d.y() >= 0 ? s.half_m.y() : -s.half_m.y(),
@@ -179,7 +178,7 @@ Vector3d support(const ConvexShape& s, const Isometry3d& X_WS, const Vector3d& d
       hint = s.polytope->extremeVertex(d, hint);
       p_S = s.polytope->getVertices()[hint];
       break;
-    case ConvexShape::Kind::None: p_S = Vector3d::Zero(); break;
+    case ConvexShape::Kind::None: break;
   }
   return X_WS * p_S;
 }

@@ -466,7 +466,9 @@ TEST(SceneClearanceTerms, PairsCountOnlyTheJointsBetweenThem) {
   for (int k = 0; k < c.numTerms(); ++k) {
     const SceneClearance::Term t = c.term(k);
     EXPECT_EQ(t.b < 0, k < moving) << "term " << k;
-    if (t.b >= 0) EXPECT_FALSE(rig.scene.isCollisionAllowed(t.a, t.b)) << "term " << k;
+    if (t.b >= 0) {
+      EXPECT_FALSE(rig.scene.isCollisionAllowed(t.a, t.b)) << "term " << k;
+    }
     if (t.b < 0 && rig.scene.linkOf(t.a) == link("panda_link7")) world7 = k;
     if (t.b >= 0 && rig.scene.linkOf(t.a) == link("panda_link5") && rig.scene.linkOf(t.b) == link("panda_link7"))
       pair57 = k;
