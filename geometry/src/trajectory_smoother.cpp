@@ -16,6 +16,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "sparse_ldl.h"
@@ -156,22 +157,25 @@ double certificateVs(const ClearanceModel& m, int k, const Eigen::VectorXd& a, c
 }
 
 // The certificate of every row (segment i, term k) at i * K + k against its `need`
-// (certificateVs: each entry is >= need exactly when the certificate is).
-// The distances at the waypoints are left in `samples` when given (for certifiedClearance).
-std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, const std::vector<double>& need,
-                                    std::vector<Sample>* samples = nullptr) {
+// (certificateVs: each entry is >= need exactly when the certificate is), from the waypoints'
+// distances.
+std::vector<double> rowCertificatesOf(const ClearanceModel& m, const std::vector<Sample>& samples,
+                                      const std::vector<double>& need) {
   const int K = m.numTerms();
-  std::vector<Eigen::VectorXd> d;
-  for (const Eigen::VectorXd& q : path) d.push_back(cappedDistances(m, q, nullptr));
-  if (samples) {
-    samples->clear();
-    for (std::size_t i = 0; i < path.size(); ++i) samples->push_back({path[i], d[i]});
-  }
   std::vector<double> out;
-  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+  for (std::size_t i = 0; i + 1 < samples.size(); ++i)
     for (int k = 0; k < K; ++k)
-      out.push_back(certificateVs(m, k, path[i], path[i + 1], d[i][k], d[i + 1][k], need[out.size()]));
+      out.push_back(certificateVs(m, k, samples[i].q, samples[i + 1].q, samples[i].d[k], samples[i + 1].d[k],
+                                  need[out.size()]));
   return out;
+}
+
+// rowCertificatesOf the path; its waypoints' distances are left in `samples` (for certifiedClearanceOf).
+std::vector<double> rowCertificates(const ClearanceModel& m, const Path& path, const std::vector<double>& need,
+                                    std::vector<Sample>& samples) {
+  samples.clear();
+  for (const Eigen::VectorXd& q : path) samples.push_back(sample(m, q));
+  return rowCertificatesOf(m, samples, need);
 }
 
 // The margin each row (segment i, term k, at i * K + k) keeps: `margin`, except on the first and
@@ -224,6 +228,20 @@ constexpr int kStallWindow = 10;
 // queries of waypoints no active row needs). Every candidate (the solution, a best feasible
 // iterate) is checked against all rows (fullWorst); smoothPath adds the violated rows and solves
 // again, so what is returned keeps the margin on every segment and term, as with all rows.
+// Distances remembered per waypoint of a warm start and term, with the configuration each was
+// queried at (column k of q[i]): lower bounds anywhere near it (SmoothingNlp::fullWorst).
+struct DistanceMemo {
+  std::vector<Eigen::MatrixXd> q;  // [i]: n x K
+  std::vector<Eigen::VectorXd> d;  // [i]: K, capped
+
+  explicit DistanceMemo(const std::vector<Sample>& samples) {
+    for (const Sample& s : samples) {
+      q.push_back(s.q.replicate(1, s.d.size()));
+      d.push_back(s.d);
+    }
+  }
+};
+
 class SmoothingNlp : public Ipopt::TNLP {
   // How dof j's motion |q_{i+1,j} - q_{i,j}| on segment i enters the clearance rows: a slack
   // (slack >= 0: its index; rows t - dq >= 0, t + dq >= 0), or, where the warm start moves the
@@ -237,9 +255,11 @@ class SmoothingNlp : public Ipopt::TNLP {
   };
 
  public:
+  // memo: the distances at the warm start's waypoints (all terms), kept up to date by the solve.
   SmoothingNlp(const ClearanceModel& model, Path warm, const SmoothingOptions& o, const Eigen::VectorXd& W,
-               const std::vector<char>& active, const std::vector<double>& row_margin, Clock::time_point deadline)
-      : m_(model), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
+               const std::vector<char>& active, const std::vector<double>& row_margin, DistanceMemo& memo,
+               Clock::time_point deadline)
+      : m_(model), memo_(memo), q_(std::move(warm)), n_(model.numDofs()), N_(static_cast<int>(q_.size())),
         K_(model.numTerms()), deadline_(deadline), row_margin_(row_margin), active_(active),
         stall_after_(o.stall_iterations), progress_window_(o.progress_iterations), progress_tol_(o.progress_tolerance) {
     const double M = N_ - 1;
@@ -517,30 +537,56 @@ class SmoothingNlp : public Ipopt::TNLP {
 
 
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
-  // point (>= 0: feasible); D_ is current
-  // (evaluate) at the waypoints the active rows need, the others are queried here.
+  // point (>= 0: feasible), or a value of the same sign; D_ is current (evaluate) at the
+  // waypoints the active rows need. The other terms are first bounded from the distances
+  // remembered for them (memo_: distance is 1-Lipschitz in body motion, and no point of term k
+  // moves more than sum_j L_kj |q_j - q'_j| along the straight line from q' to q); only where a
+  // row's certificate from those bounds falls short of its margin are they queried (and
+  // remembered). The iterates of a solve move little from one to the next, so most rows far
+  // from their margin cost no query.
   double fullWorst(const Path& q) const {
     std::vector<Eigen::VectorXd> d(N_);
+    std::vector<std::vector<char>> bounded(N_);  // [i][k]: d[i][k] is a bound from memo_, not a query
     for (int i = 0; i < N_; ++i) {
+      bounded[i].assign(K_, 0);
       if (!interior(i)) {
         d[i] = D_[i];
         continue;
       }
-      // The terms no active row needs here (at a waypoint without any: all of them).
-      std::vector<char> rest(K_);
-      for (int k = 0; k < K_; ++k) rest[k] = !need_[i] || !terms_at_[i][k];
-      d[i] = cappedDistances(m_, q[i], nullptr, &rest);
-      if (need_[i])
-        for (int k = 0; k < K_; ++k)
-          if (!rest[k]) d[i][k] = D_[i][k];
+      d[i].resize(K_);
+      for (int k = 0; k < K_; ++k) {
+        if (need_[i] && terms_at_[i][k]) {
+          d[i][k] = D_[i][k];
+        } else {
+          d[i][k] = memo_.d[i][k] - m_.pointSpeedBound(k).dot((q[i] - memo_.q[i].col(k)).cwiseAbs());
+          bounded[i][k] = 1;
+        }
+      }
+    }
+    auto rowWorst = [&](int i, int k) {
+      const double need = row_margin_[i * K_ + k];
+      return certificateVs(m_, k, q[i], q[i + 1], d[i][k], d[i + 1][k], need) - need;
+    };
+    std::vector<std::vector<char>> query(N_, std::vector<char>(K_, 0));
+    for (int i = 0; i + 1 < N_; ++i)
+      for (int k = 0; k < K_; ++k)
+        if ((bounded[i][k] || bounded[i + 1][k]) && rowWorst(i, k) < 0.0) query[i][k] = query[i + 1][k] = 1;
+    Eigen::VectorXd exact;
+    for (int i = 0; i < N_; ++i) {
+      bool any = false;
+      for (int k = 0; k < K_; ++k) any = any || (query[i][k] &= bounded[i][k]);
+      if (!any) continue;
+      exact = cappedDistances(m_, q[i], nullptr, &query[i]);
+      for (int k = 0; k < K_; ++k)
+        if (query[i][k]) {
+          d[i][k] = memo_.d[i][k] = exact[k];
+          memo_.q[i].col(k) = q[i];
+        }
     }
     // Only the sign is used: rows the static per-dof sum already clears skip the kinematics.
     double worst = std::numeric_limits<double>::infinity();
     for (int i = 0; i + 1 < N_; ++i)
-      for (int k = 0; k < K_; ++k) {
-        const double need = row_margin_[i * K_ + k];
-        worst = std::min(worst, certificateVs(m_, k, q[i], q[i + 1], d[i][k], d[i + 1][k], need) - need);
-      }
+      for (int k = 0; k < K_; ++k) worst = std::min(worst, rowWorst(i, k));
     return worst;
   }
 
@@ -598,6 +644,7 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
 
   const ClearanceModel& m_;
+  DistanceMemo& memo_;
   Path q_;
   int n_, N_, K_;
   Clock::time_point deadline_;
@@ -684,20 +731,19 @@ const char* describe(Ipopt::SolverReturn s) {
 // plus half of what is left up to the clearance of its ends, at most twice the margin. A piece
 // whose ends are not clearer than its row margin is not halved: halving cannot fix it (its bound
 // is at most the smaller clearance of its ends).
-Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o, const Eigen::VectorXd& W,
-             Clock::time_point deadline) {
+// Returns the waypoints with their distances (all terms).
+std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o,
+                            const Eigen::VectorXd& W, Clock::time_point deadline) {
   Path even{path.front()};
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Eigen::VectorXd d = path[i] - path[i - 1];
     const int pieces = std::max(1, static_cast<int>(std::ceil(W.cwiseProduct(d).norm() / o.max_segment)));
     for (int p = 1; p <= pieces; ++p) even.push_back(path[i - 1] + d * (static_cast<double>(p) / pieces));
   }
-  struct Node {
-    Eigen::VectorXd q, d;
-  };
+  using Node = Sample;
   std::vector<Node> nodes;
-  for (const Eigen::VectorXd& q : even) nodes.push_back({q, cappedDistances(m, q, nullptr)});
-  Path out{nodes.front().q};
+  for (const Eigen::VectorXd& q : even) nodes.push_back(sample(m, q));
+  std::vector<Sample> out{nodes.front()};
   int budget = o.max_waypoints - static_cast<int>(nodes.size());
   const double start_margin = std::min(o.margin_m, 0.5 * minOf(nodes.front().d));
   const double end_margin = std::min(o.margin_m, 0.5 * minOf(nodes.back().d));
@@ -726,8 +772,8 @@ Path densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& 
         continue;
       }
       stack.pop_back();
-      out.push_back(right.q);
-      left = right;
+      out.push_back(right);
+      left = std::move(right);
     }
   }
   return out;
@@ -881,7 +927,9 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     }
   }
   const double warm_length = pathLength(warm, W);  // densification keeps the polyline: its length
-  warm = densify(model, warm, o, W, deadline);
+  const std::vector<Sample> warm_samples = densify(model, warm, o, W, deadline);
+  warm.clear();
+  for (const Sample& w : warm_samples) warm.push_back(w.q);
   r.waypoints = static_cast<int>(warm.size());
 
   std::string why;
@@ -889,14 +937,16 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     // The active set: rows within active_band_m of the margin on the warm start (all rows when
     // the band is infinite), grown by the rows a candidate violates (at most max_rounds solves).
     const std::vector<double> row_margin =
-        rowMargins(cappedDistances(model, warm.front(), nullptr), cappedDistances(model, warm.back(), nullptr),
+        rowMargins(warm_samples.front().d, warm_samples.back().d,
                    static_cast<int>(warm.size()) - 1, o.margin_m);
     std::vector<char> active;
+    std::optional<DistanceMemo> memo;
     {
       std::vector<double> need = row_margin;
       for (double& x : need) x += o.active_band_m;
-      const std::vector<double> cert = rowCertificates(model, warm, need);
+      const std::vector<double> cert = rowCertificatesOf(model, warm_samples, need);
       for (std::size_t row = 0; row < cert.size(); ++row) active.push_back(!(cert[row] >= need[row]));
+      memo.emplace(warm_samples);
     }
     // The warm start keeps the margin (half an end's clearance where that end is closer, as the
     // rows ask), sampled every 5 mm of body motion: only then is a longer result worse than it (a
@@ -915,7 +965,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     Path candidate_path;
     std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
-    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, deadline);
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, *memo, deadline);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = ipoptApplication();
     if (Ipopt::IsNull(app)) {
       why = "Ipopt: could not be initialized";
@@ -954,7 +1004,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     }
     if (!candidate) break;
     // Every row at the candidate, active or not: the violated ones join the active set.
-    const std::vector<double> cert = rowCertificates(model, *candidate, row_margin, &candidate_samples);
+    const std::vector<double> cert = rowCertificates(model, *candidate, row_margin, candidate_samples);
     bool grown = false;
     for (std::size_t row = 0; row < cert.size(); ++row)
       if (cert[row] < row_margin[row] && !active[row]) active[row] = grown = true;
