@@ -730,7 +730,11 @@ const char* describe(Ipopt::SolverReturn s) {
 // clearance of a piece is below what the NLP needs with some room: its row margin (rowMargins)
 // plus half of what is left up to the clearance of its ends, at most twice the margin. A piece
 // whose ends are not clearer than its row margin is not halved: halving cannot fix it (its bound
-// is at most the smaller clearance of its ends).
+// is at most the smaller clearance of its ends). Nor is a piece along which no body point moves
+// more than min_piece_m (segment bound): where the planner's path skims an obstacle at a few mm,
+// halving until the rows hold took a Panda transfer to 400 waypoints (the cap) and Ipopt a
+// second per motion; from coarser pieces the warm start misses the margin there and Ipopt moves
+// it away (its rows are in the NLP), at a fraction of the time.
 // Returns the waypoints with their distances (all terms).
 std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const SmoothingOptions& o,
                             const Eigen::VectorXd& W, Clock::time_point deadline) {
@@ -763,7 +767,8 @@ std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const Smo
     while (!stack.empty()) {
       auto [right, depth] = stack.back();
       const bool first = out.size() == 1, last = i + 1 == nodes.size() && stack.size() == 1;
-      if (depth < o.max_splits && budget > 0 && Clock::now() < deadline && needsSplit(left, right, first, last)) {
+      if (depth < o.max_splits && budget > 0 && Clock::now() < deadline && needsSplit(left, right, first, last) &&
+          maxDelta(m, left.q, right.q) > o.min_piece_m) {
         Eigen::VectorXd mid = 0.5 * (left.q + right.q);
         Node mnode{mid, cappedDistances(m, mid, nullptr)};
         stack.back().second = depth + 1;

@@ -30,7 +30,7 @@
 // The warm start is the planner's path, shortcut (segments certified at the margin) and densified:
 // segments at most max_segment long, halved where their bound is below what their row needs with
 // some room (never where halving cannot help: a piece's bound cannot exceed its ends'
-// clearance). When the shortcut path is one certified straight segment, that segment is the
+// clearance, nor below min_piece_m of body motion: there Ipopt starts outside the row). When the shortcut path is one certified straight segment, that segment is the
 // exact optimum (evenly spaced points on it: no acceleration, least velocity term) and is
 // returned without Ipopt (status smoothed, closed_form, 0 iterations). Ipopt stops at its
 // best feasible iterate once that stops improving (progress_iterations). A result longer than
@@ -226,9 +226,13 @@ struct SmoothingOptions {
   double margin_m = 0.003;
   // Densification: segments at most this long in the W metric, and halved further while the
   // warm start's certified clearance is below what the row needs with some room (see above; at
-  // most max_splits halvings).
+  // most max_splits halvings, and none of a piece along which no body point moves more than
+  // min_piece_m by the segment bound). 0.02 against 0 (smoothing_bench: 7 Panda examples x 3
+  // seeds with --arm-ipopt): 63 % less smoothing time, joint-space cost 624.7 against 633.8 rad,
+  // 12 motions falling back to the shortcut against 18; the tidy-up examples unchanged.
   double max_segment = 0.3;
   int max_splits = 10;
+  double min_piece_m = 0.02;
   int max_waypoints = 400;
   // Active set: a clearance row (segment, body) whose certificate on the warm start exceeds the
   // margin by more than this is left out of the NLP, with its slacks and distance queries; rows a
