@@ -664,6 +664,10 @@ struct Body {
   std::vector<std::unique_ptr<Object>> hull_proxies;
   std::vector<std::unique_ptr<ObjectInfo>> infos;  // each object's user data (stable addresses)
   std::vector<Isometry3d> X_BO;  // pose of each object in the body frame
+  // Per geometry: the vertices of a robot link mesh's convex hull (geometry frame), whose bounds
+  // are the mesh's (a linear function is largest at a hull vertex) at a fraction of its vertices;
+  // null: bounds of the shape itself.
+  std::vector<const std::vector<fcl::Vector3d>*> hull_points;
 };
 
 struct Robot {
@@ -815,6 +819,7 @@ struct CollisionScene::Impl {
     std::vector<GeometryPtr> pieces;
     std::vector<ObjectInfo> infos;  // one per piece
     std::vector<GeometryPtr> proxies;  // one per piece: Body::hull_proxies' geometry, or null
+    const std::vector<fcl::Vector3d>* hull_points = nullptr;  // Body::hull_points of g
     auto add = [&](GeometryPtr piece, ObjectInfo::Source source = ObjectInfo::Source::None,
                    std::shared_ptr<const Extrusion> extrusion = nullptr) {
       pieces.push_back(std::move(piece));
@@ -865,6 +870,7 @@ struct CollisionScene::Impl {
                       }
                       return nullptr;
                     })) {
+                  hull_points = &static_cast<const fcl::Convexd&>(*hull).getVertices();
                   add(hull);
                   return;
                 }
@@ -877,6 +883,7 @@ struct CollisionScene::Impl {
                     return nullptr;  // flat: no volume to stand for it
                   }
                 });
+                if (proxies.back()) hull_points = &static_cast<const fcl::Convexd&>(*proxies.back()).getVertices();
                 return;
               }
               add(sharedGeometry(s.mesh, MeshGeometry::Bvh, [&] { return makeBvh(*s.mesh); }));
@@ -905,6 +912,7 @@ struct CollisionScene::Impl {
       b.hull_proxies.push_back(std::move(proxy));
       b.X_BO.push_back(g.X_BG);
     }
+    b.hull_points.push_back(hull_points);
   }
 
   // A body with its FCL objects, not yet in the scene (throws on bad geometry).
@@ -1089,7 +1097,16 @@ BodyId CollisionScene::findBody(const std::string& name) const {
 const Isometry3d& CollisionScene::bodyPose(BodyId body) const { return impl_->body(body).X_WB; }
 Aabb CollisionScene::bodyBounds(BodyId body) const {
   const Body& b = impl_->body(body);
-  return boundsOf(b.geometries, b.X_WB);
+  Aabb box;
+  for (std::size_t i = 0; i < b.geometries.size(); ++i) {
+    const Isometry3d X_WG = b.X_WB * b.geometries[i].X_BG;
+    if (const std::vector<fcl::Vector3d>* points = b.hull_points[i]) {
+      for (const fcl::Vector3d& v : *points) box.extend(X_WG * v);
+    } else {
+      box.extend(boundsOf(b.geometries[i].shape, X_WG));
+    }
+  }
+  return box;
 }
 RobotId CollisionScene::robotOf(BodyId body) const { return impl_->body(body).robot; }
 int CollisionScene::linkOf(BodyId body) const { return impl_->body(body).link; }
@@ -1134,6 +1151,10 @@ void CollisionScene::setRobotConfiguration(RobotId robot, const Eigen::VectorXd&
 
 const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
   return impl_->robot(robot).q;
+}
+
+const std::vector<Isometry3d>& CollisionScene::robotLinkPoses(RobotId robot) const {
+  return impl_->robot(robot).X_WL;
 }
 
 void CollisionScene::setEnabled(BodyId body, bool enabled) { impl_->body(body).enabled = enabled; }

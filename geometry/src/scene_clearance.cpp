@@ -351,7 +351,7 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
   scene_.setRobotConfiguration(robot_, q);
   d.setConstant(numTerms(), std::numeric_limits<double>::quiet_NaN());
   if (G) G->setZero(numTerms(), n);
-  std::vector<Isometry3d> X_WL;  // forward kinematics for the gradients, once
+  const std::vector<Isometry3d>& X_WL = scene_.robotLinkPoses(robot_);  // for the gradients
   for (int k = 0; k < numTerms(); ++k) {
     if (!wanted[k]) continue;
     const TermData& t = terms_[k];
@@ -385,7 +385,6 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
     if (len > 1e-9) {
       normal /= len;
       if (r.distance_m < 0) normal = -normal;
-      if (X_WL.empty()) X_WL = model_.forwardKinematics(q);
       Eigen::RowVectorXd g = normal.transpose() * pointJacobian(q, X_WL, mv.link, p_a);
       const int other_link = linkOfBody(other);
       if (other_link >= 0) g -= normal.transpose() * pointJacobian(q, X_WL, other_link, p_b);

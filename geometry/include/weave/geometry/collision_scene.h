@@ -107,6 +107,8 @@ class CollisionScene {
   void setBodyPose(BodyId body, const Isometry3d& X_WB);  // not for robot links
   void setRobotConfiguration(RobotId robot, const Eigen::VectorXd& q);
   const Eigen::VectorXd& robotConfiguration(RobotId robot) const;
+  // Pose of every link of the robot in the world at robotConfiguration (RobotModel's link order).
+  const std::vector<Isometry3d>& robotLinkPoses(RobotId robot) const;
   void setEnabled(BodyId body, bool enabled);
   bool isEnabled(BodyId body) const;
 
