@@ -1,5 +1,6 @@
 # Every dependency is a Debian 12 package (scripts/install-deps.sh); see docs/building.md.
 find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)   # parallel smoothing (solver)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.7 REQUIRED)          # target `fcl`; not fcl.pc, which forces -std=c++11
 find_package(urdfdom REQUIRED)

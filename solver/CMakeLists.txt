@@ -15,7 +15,7 @@ weave_add_library(weave_solver
     src/plan_replay.cpp
     src/arm_oracle.cpp
   PUBLIC_DEPS weave_encoder weave_placement_graph weave_problem
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
 
 # CLI11 is slow to compile: it stays in weave_main.cpp alone.
 add_executable(weave cli/weave_main.cpp cli/check_command.cpp cli/solve_command.cpp cli/pddl_command.cpp

@@ -1153,6 +1153,8 @@ const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
   return impl_->robot(robot).q;
 }
 
+void CollisionScene::forgetDistanceWarmStarts() { impl_->support_hints.clear(); }
+
 const std::vector<Isometry3d>& CollisionScene::robotLinkPoses(RobotId robot) const {
   return impl_->robot(robot).X_WL;
 }

@@ -281,9 +281,10 @@ struct CachedAnalysis {
   SparseLdl ldl;
 };
 
+thread_local std::vector<CachedAnalysis> cache;
+thread_local int next = 0;
+
 SparseLdl& analysisFor(int n, int nz, const int* irn, const int* icn) {
-  thread_local std::vector<CachedAnalysis> cache;
-  thread_local int next = 0;
   for (CachedAnalysis& c : cache)
     if (c.ldl.dim() == n && static_cast<int>(c.rows.size()) == nz &&
         std::equal(irn, irn + nz, c.rows.begin()) && std::equal(icn, icn + nz, c.cols.begin()))
@@ -386,6 +387,11 @@ void ma27cd(ipfint* N, double* A, ipfint* /*LA*/, ipfint* IW, ipfint* /*LIW*/, d
 }  // namespace
 
 long ipoptFactorizations() { return factorizations; }
+
+void forgetAnalyses() {
+  cache.clear();
+  next = 0;
+}
 
 bool registerWithIpopt() {
   static std::once_flag once;

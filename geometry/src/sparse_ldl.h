@@ -93,4 +93,8 @@ bool registerWithIpopt();
 // solver Ipopt used.
 long ipoptFactorizations();
 
+// Forgets this thread's kept analyses (the orders of the last patterns and the state that chose
+// them), so that a solve does not depend on the solves before it.
+void forgetAnalyses();
+
 }  // namespace weave::geometry::ldl

@@ -18,6 +18,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "sparse_ldl.h"
 #include "weave/geometry/shape.h"
@@ -880,6 +881,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
         "smoothPath: bad options (margin >= 0, max_segment > 0, max_waypoints >= 3, max_iterations >= 0, "
         "progress_iterations >= 0, progress_tolerance >= 0)");
   const Eigen::VectorXd W = weightsFor(o, n);
+  ldl::forgetAnalyses();  // the result depends on this call only (parallel smoothing: smooth_plan.cpp)
   const Eigen::VectorXd replay_step =
       o.replay_step.size() == n ? o.replay_step : Eigen::VectorXd(Eigen::VectorXd::Constant(n, 0.005));
 
@@ -982,7 +984,10 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
     app->Options()->SetNumericValue("tol", o.tolerance);
     app->Options()->SetNumericValue("acceptable_tol", 10 * o.tolerance);
     const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-    app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, std::min(remaining, 1e6)));
+    // Ipopt 3.11 counts the process's CPU time, which runs faster than the clock while other
+    // threads smooth too: the deadline itself is checked every iteration (intermediate_callback).
+    const double threads = std::max(1u, std::thread::hardware_concurrency());
+    app->Options()->SetNumericValue("max_cpu_time", std::max(1e-3, std::min(threads * remaining, 1e6)));
     const Clock::time_point t_ipopt = Clock::now();
     app->OptimizeTNLP(nlp);
     r.ipopt_time_s += secondsSince(t_ipopt);

@@ -80,6 +80,7 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
   so.max_horizon = options.max_horizon;
   so.smooth = !options.no_smooth;
   so.arm_ipopt = options.arm_ipopt;
+  so.smoothing_threads = options.smoothing_threads;
   so.improve_cost = options.improve;
   so.encoder.parallel_robots = options.parallel;
   if (options.verbosity >= 2) so.log = [&err](const std::string& line) { err << "weave: " << line << "\n"; };

@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
   solve_cmd->add_flag("--no-smooth", solve.no_smooth, "Keep the planner's paths: no smoothing (motions are still timed)");
   solve_cmd->add_flag("--arm-ipopt", solve.arm_ipopt,
                       "Smooth arms' motions with Ipopt too (certified clearance, about 0.1 s per motion) instead of shortcutting them");
+  solve_cmd->add_option("--smoothing-threads", solve.smoothing_threads,
+                        "Threads smoothing motions at once, each with a scene of its own (the plan is the same for any number)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   solve_cmd->add_flag("--improve", solve.improve,
                       "After the first valid plan, search for cheaper plans of as many steps (at most 10 s, a quarter of the time limit)");
   PddlCommandOptions pddl;  // docs/pddl.md

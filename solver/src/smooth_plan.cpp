@@ -19,7 +19,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <optional>
+#include <thread>
 
 #include "weave/geometry/inverse_kinematics.h"
 #include "weave/geometry/joint_motion.h"
@@ -140,6 +142,7 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
   const bool arm = isArmRobot(robot);
   const geometry::RobotId robot_id = ps.robots[r];
   geometry::CollisionScene& scene = ps.scene;
+  scene.forgetDistanceWarmStarts();  // the result depends on this motion only (smoothAndTimePlan)
   replay.pose(problem, ps);
   const geometry::Path full = arm ? a.joint_path : geometry::unwrapPath(toPath(a.path), {2});
   scene.setRobotConfiguration(robot_id, full.front());
@@ -267,36 +270,105 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   std::vector<std::vector<Eigen::Vector3d>> original(plan.actions.size());
   std::vector<std::vector<Eigen::VectorXd>> original_joints(plan.actions.size());
 
-  ProblemScene ps = buildScene(problem);
-  for (std::size_t r = 0; r < problem.robots.size(); ++r)
-    if (isArmRobot(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
-  PlanReplay replay(problem);
-  for (std::size_t i = 0; i < plan.actions.size(); ++i) {
-    PlanAction& a = plan.actions[i];
-    const int r = problem.robotIndex(a.robot);
-    const bool motion = a.type == ActionType::Transit || a.type == ActionType::Transfer;
-    if (!motion || r < 0) {
-      replay.apply(problem, a);
-      continue;
-    }
-    const Robot& robot = problem.robots[r];
-    const bool arm = isArmRobot(robot);
-    if (arm ? a.joint_path.empty() : a.path.empty()) continue;  // the validator names it
-    const int o = a.type == ActionType::Transit ? -1 : problem.objectIndex(a.object);
+  // The motions to smooth, each with the replay before it (the scene it is smoothed in): a
+  // motion's smoothing depends only on that, since smoothing keeps every path's ends.
+  struct Job {
+    std::size_t action = 0;
+    int robot = -1, object = -1;
+    std::optional<PlanReplay> before;
     MotionSmoothing m;
-    m.action = static_cast<int>(i);
-    m.length_before_m = motionLength(robot, a);
-    original[i] = a.path;
-    original_joints[i] = a.joint_path;
+    std::optional<Smoothed> smoothed;
+    double smoothing_s = 0.0;
+    std::exception_ptr error;
+  };
+  std::vector<Job> jobs;
+  {
+    PlanReplay replay(problem);
+    for (std::size_t i = 0; i < plan.actions.size(); ++i) {
+      const PlanAction& a = plan.actions[i];
+      const int r = problem.robotIndex(a.robot);
+      const bool motion = a.type == ActionType::Transit || a.type == ActionType::Transfer;
+      if (motion && r >= 0) {
+        const Robot& robot = problem.robots[r];
+        const bool arm = isArmRobot(robot);
+        if (arm ? a.joint_path.empty() : a.path.empty()) continue;  // the validator names it
+        Job& j = jobs.emplace_back();
+        j.action = i;
+        j.robot = r;
+        j.object = a.type == ActionType::Transit ? -1 : problem.objectIndex(a.object);
+        j.before = replay;
+        j.m.action = static_cast<int>(i);
+        j.m.length_before_m = motionLength(robot, a);
+        original[i] = a.path;
+        original_joints[i] = a.joint_path;
+      }
+      replay.apply(problem, a);
+    }
+  }
+  auto sceneFor = [&] {
+    ProblemScene ps = buildScene(problem);
+    for (std::size_t r = 0; r < problem.robots.size(); ++r)
+      if (isArmRobot(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
+    return ps;
+  };
+  auto smoothJob = [&](ProblemScene& ps, Job& j) {
     const Clock::time_point t_motion = Clock::now();
+    const PlanAction& a = plan.actions[j.action];
+    const Robot& robot = problem.robots[j.robot];
+    const bool arm = isArmRobot(robot);
     const bool planar3 = !arm && robot.model->numDofs() == 3;
     const bool arm_ok = arm && a.joint_path.front().size() == robot.model->numDofs();
-    if (!options.smooth) {
-      m.status = "skipped";
-    } else if (!planar3 && !arm_ok) {
-      m.status = "skipped";
-      m.message = "only 3-dof planar footprint robots and URDF robots are smoothed in plans";
-    } else if (std::optional<Smoothed> s = smoothMotion(problem, ps, replay, r, o, a, options, m, deadline)) {
+    try {
+      if (!options.smooth) {
+        j.m.status = "skipped";
+      } else if (!planar3 && !arm_ok) {
+        j.m.status = "skipped";
+        j.m.message = "only 3-dof planar footprint robots and URDF robots are smoothed in plans";
+      } else {
+        j.smoothed = smoothMotion(problem, ps, *j.before, j.robot, j.object, a, options, j.m, deadline);
+      }
+    } catch (...) {
+      j.error = std::current_exception();
+    }
+    j.smoothing_s = secondsSince(t_motion);
+  };
+  // Motion k on worker k mod T (worker 0: this thread), each worker with a scene of its own.
+  // Every motion starts from the same state of its worker (smoothMotion forgets GJK's warm
+  // starts, smoothPath the linear solver's orders), so the plan does not depend on T.
+  // (MUMPS is not thread-safe.)
+  const bool mumps = options.smoothing.kkt_solver == geometry::SmoothingOptions::KktSolver::Mumps;
+  const int workers = mumps ? 1 : std::max(1, std::min(options.smoothing_threads, static_cast<int>(jobs.size())));
+  {
+    std::vector<std::thread> threads;
+    for (int w = 1; w < workers; ++w)
+      threads.emplace_back([&, w] {
+        std::optional<ProblemScene> ps;
+        for (std::size_t k = w; k < jobs.size(); k += workers) {
+          if (!ps) {
+            try {
+              ps = sceneFor();
+            } catch (...) {
+              jobs[k].error = std::current_exception();
+              continue;
+            }
+          }
+          smoothJob(*ps, jobs[k]);
+        }
+      });
+    ProblemScene ps = sceneFor();
+    for (std::size_t k = 0; k < jobs.size(); k += workers) smoothJob(ps, jobs[k]);
+    for (std::thread& t : threads) t.join();
+  }
+  for (const Job& j : jobs)
+    if (j.error) std::rethrow_exception(j.error);  // the first in plan order
+
+  for (Job& j : jobs) {
+    PlanAction& a = plan.actions[j.action];
+    const Robot& robot = problem.robots[j.robot];
+    const bool arm = isArmRobot(robot);
+    MotionSmoothing& m = j.m;
+    const Clock::time_point t_timing = Clock::now();
+    if (const std::optional<Smoothed>& s = j.smoothed) {
       m.status = toString(s->result.status);
       m.message = s->result.message;
       if (s->result.closed_form) m.message = "closed form: the straight line between the ends, certified (no Ipopt)";
@@ -313,11 +385,10 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     timeAction(robot, a, m);
     a.cost = motionLength(robot, a);
     m.length_after_m = a.cost;
-    m.time_s = secondsSince(t_motion);
+    m.time_s = j.smoothing_s + secondsSince(t_timing);
     stats.ipopt_iterations += m.ipopt_iterations;
     stats.ipopt_time_s += m.ipopt_time_s;
     stats.motions.push_back(m);
-    replay.apply(problem, a);
   }
 
   stats.smoothing_time_s = secondsSince(t0);  // the validation below is not smoothing

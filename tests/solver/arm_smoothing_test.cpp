@@ -332,6 +332,49 @@ goals:
   - {robot: b, at: [3.0, 2.0, 0.0]}
 )";
 
+// Motions are smoothed on several threads, each with a scene of its own; the plan must be the
+// one a single thread gives, bit for bit (an arm through Ipopt, and a planar tidy-up plan).
+TEST_F(ArmSmoothingTest, SmoothingThreadsDoNotChangeThePlan) {
+  for (const std::string& file : {kSussman, std::string(WEAVE_SOURCE_DIR "/examples/tidyup/scenario1_n3.yaml")}) {
+    SCOPED_TRACE(file);
+    const Problem p = loadProblem(file);
+    SolverOptions o = armOptions(3);
+    o.max_horizon = 40;
+    o.smooth = false;  // the planner's paths, to smooth below
+    const SolveResult planned = solve(p, o);
+    ASSERT_EQ(planned.status, SolveStatus::PlanFound) << planned.reason;
+    o.smooth = true;
+    o.arm_ipopt = true;
+    std::vector<Plan> plans;
+    for (int threads : {1, 2, 3}) {
+      o.smoothing_threads = threads;
+      Plan plan = planned.plan;
+      const ValidationResult v = smoothAndTimePlan(p, plan, o, geometry::Clock::now() + std::chrono::seconds(120));
+      ASSERT_TRUE(v.ok) << v.message;
+      plans.push_back(std::move(plan));
+    }
+    int ipopt = 0;
+    for (const MotionSmoothing& m : plans[0].stats.motions) ipopt += m.ipopt_iterations;
+    EXPECT_GT(ipopt, 0);
+    for (std::size_t t = 1; t < plans.size(); ++t) {
+      ASSERT_EQ(plans[t].actions.size(), plans[0].actions.size());
+      for (std::size_t i = 0; i < plans[0].actions.size(); ++i) {
+        const PlanAction &a = plans[0].actions[i], &b = plans[t].actions[i];
+        EXPECT_EQ(a.path, b.path) << "action " << i << ", " << t + 1 << " threads";
+        EXPECT_EQ(a.joint_path, b.joint_path) << "action " << i << ", " << t + 1 << " threads";
+        EXPECT_EQ(a.trajectory.t_s, b.trajectory.t_s) << "action " << i;
+        EXPECT_EQ(a.trajectory.q, b.trajectory.q) << "action " << i;
+      }
+      ASSERT_EQ(plans[t].stats.motions.size(), plans[0].stats.motions.size());
+      for (std::size_t k = 0; k < plans[0].stats.motions.size(); ++k) {
+        EXPECT_EQ(plans[t].stats.motions[k].status, plans[0].stats.motions[k].status);
+        EXPECT_EQ(plans[t].stats.motions[k].message, plans[0].stats.motions[k].message);
+        EXPECT_EQ(plans[t].stats.motions[k].ipopt_iterations, plans[0].stats.motions[k].ipopt_iterations);
+      }
+    }
+  }
+}
+
 TEST_F(ArmSmoothingTest, MultiRobotMotionsAreSmoothedAgainstTheOtherRobotWhereItStands) {
   const Problem p = loadProblem(write("two.yaml", kTwoRobots));
   Plan plan;

@@ -106,6 +106,10 @@ class CollisionScene {
 
   void setBodyPose(BodyId body, const Isometry3d& X_WB);  // not for robot links
   void setRobotConfiguration(RobotId robot, const Eigen::VectorXd& q);
+  // Distance queries start GJK from the vertices that ended the last query of the same pair;
+  // this forgets them, so that what follows does not depend on the queries before it (results
+  // agree to GJK's tolerance either way, but a witness point may differ).
+  void forgetDistanceWarmStarts();
   const Eigen::VectorXd& robotConfiguration(RobotId robot) const;
   // Pose of every link of the robot in the world at robotConfiguration (RobotModel's link order).
   const std::vector<Isometry3d>& robotLinkPoses(RobotId robot) const;

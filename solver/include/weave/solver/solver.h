@@ -48,6 +48,9 @@ struct SolverOptions {
   // joint paths a few percent shorter than the default replay shortcut, for about 0.1 s per
   // motion instead of milliseconds (docs/arms.md). Off: the replay shortcut.
   bool arm_ipopt = false;
+  // Threads smoothing motions at once (`weave solve --smoothing-threads N`), each with a scene of
+  // its own; the plan is the same for every value.
+  int smoothing_threads = 2;
   // Called with one line of progress (horizon, candidates, learned constraints); may be empty.
   std::function<void(const std::string&)> log;
 };
