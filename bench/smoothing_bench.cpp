@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
   }
   std::printf("| problem | solved | motions | smoothed (closed form) / shortcut (Ipopt longer) / kept | median length reduction | median smoothing ms per motion | "
               "median smoothing share of total | median total s | straight-free motions | median / max length ratio to the straight line | "
-              "median Ipopt iterations / ms per motion | median ms per run outside the motions | "
+              "median Ipopt iterations / ms per motion | median sum of motion times / stage time | "
               "timed duration s, smoothed / --no-smooth (sum) | median max jerk, smoothed / --no-smooth |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> all_reduction, all_share, all_time, all_ratio;
@@ -257,11 +257,11 @@ int main(int argc, char** argv) {
       }
     }
     const std::string name = file.substr(file.find_last_of('/') + 1);
-    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.1f | %.1f / %.1f | %.0f / %.0f |\n", name.c_str(),
+    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d | %.3f / %.3f | %.0f / %.1f | %.2f | %.1f / %.1f | %.0f / %.0f |\n", name.c_str(),
                 solved, seeds, t.motions, t.smoothed, t.closed_form, t.shortcut, t.longer, t.kept, 100 * median(t.reduction),
                 median(t.ms), 100 * median(t.share), median(t.total), straight, median(ratio),
                 ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), median(t.iterations), median(t.ipopt_ms),
-                median(t.outside_ms), duration, duration_raw, median(jerk), median(jerk_raw));
+                median(t.overlap), duration, duration_raw, median(jerk), median(jerk_raw));
     all_duration += duration;
     all_duration_raw += duration_raw;
     std::fflush(stdout);

@@ -125,7 +125,9 @@ void SmoothingTally::addRun(const PlanStatistics& s) {
     ipopt_ms.push_back(1000 * m.ipopt_time_s);
     if (m.length_before_m > 1e-9) reduction.push_back(1 - m.length_after_m / m.length_before_m);
   }
-  outside_ms.push_back(1000 * (s.smoothing_time_s - motions_s));
+  // Above 1: motions smoothed at once (SolverOptions::smoothing_threads); the stage's work
+  // outside the motions (scene building, stats) makes it smaller.
+  overlap.push_back(s.smoothing_time_s > 0.0 ? motions_s / s.smoothing_time_s : 0.0);
 }
 
 std::vector<std::string> defaultPandaExamples() {
@@ -135,7 +137,7 @@ std::vector<std::string> defaultPandaExamples() {
 int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double time_limit_s, bool arm_ipopt) {
   std::printf("\n| Panda problem | solved (validated) | motions | smoothed (closed form) / shortcut (Ipopt longer) / kept | median length reduction (joint space) | "
               "median smoothing ms per motion | median smoothing share of total | median total s | straight-free motions (of checked) | "
-              "median / max length ratio to the straight line | median Ipopt iterations / ms per motion | median ms per run outside the motions |\n");
+              "median / max length ratio to the straight line | median Ipopt iterations / ms per motion | median sum of motion times / stage time |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::vector<std::string> failures;
@@ -191,11 +193,11 @@ int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double
       std::fprintf(stderr, "%s: ok, %.2f s (smoothing %.3f s), %zu motions\n", run.c_str(), s.total_time_s, s.smoothing_time_s,
                    s.motions.size());
     }
-    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d (%d) | %.3f / %.3f | %.0f / %.1f | %.1f |\n",
+    std::printf("| %s | %d/%d | %d | %d (%d) / %d (%d) / %d | %.1f %% | %.1f | %.1f %% | %.3f | %d (%d) | %.3f / %.3f | %.0f / %.1f | %.2f |\n",
                 label.c_str(), solved, seeds, t.motions, t.smoothed, t.closed_form, t.shortcut, t.longer, t.kept,
                 100 * median(t.reduction), median(t.ms), 100 * median(t.share), median(t.total), straight, checked, median(ratio),
                 ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), median(t.iterations), median(t.ipopt_ms),
-                median(t.outside_ms));
+                median(t.overlap));
     std::fflush(stdout);
   }
   for (const std::string& f : failures) std::printf("failed: %s\n", f.c_str());

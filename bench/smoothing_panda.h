@@ -15,10 +15,11 @@
 namespace weave::bench {
 
 // What both tables report over the runs of a problem: per run the smoothing share, the total
-// and the time of the smoothing stage outside the motions; per motion how it ended and its times.
+// and the motions' smoothing times summed over the stage's own (threads); per motion how it ended
+// and its times.
 struct SmoothingTally {
   int motions = 0, smoothed = 0, shortcut = 0, kept = 0, closed_form = 0, longer = 0;
-  std::vector<double> share, total, outside_ms;                // per run
+  std::vector<double> share, total, overlap;                   // per run
   std::vector<double> reduction, ms, iterations, ipopt_ms;     // per motion
   void addRun(const PlanStatistics& s);  // the run and each of its motions
 };

@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
   solve_cmd->add_flag("--json", solve.json, "Print the outcome, plan and statistics as JSON");
   solve_cmd->add_flag("--no-smooth", solve.no_smooth, "Keep the planner's paths: no smoothing (motions are still timed)");
   solve_cmd->add_flag("--arm-ipopt", solve.arm_ipopt,
-                      "Smooth arms' motions with Ipopt too (certified clearance, about 0.1 s per motion) instead of shortcutting them");
+                      "Smooth arms' motions with Ipopt too (certified clearance, tens of ms per motion) instead of shortcutting them");
   solve_cmd->add_option("--smoothing-threads", solve.smoothing_threads,
                         "Threads smoothing motions at once, each with a scene of its own (the plan is the same for any number)")
       ->check(CLI::Range(1, 256))

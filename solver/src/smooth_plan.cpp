@@ -82,8 +82,8 @@ double motionLength(const Robot& robot, const PlanAction& a) {
 // from each point, on to a far following point such that the straight joint-space motion to it
 // replays collision-free at `step` (the validator's check).
 // Corners are cut between waypoints too, which the planner's shortcutting (between its
-// waypoints only) leaves. Not Ipopt by default: Ipopt with a certified clearance costs about
-// 0.1 s per arm motion, several times the solve itself on the table-top examples (docs/arms.md).
+// waypoints only) leaves. Not Ipopt by default: Ipopt with a certified clearance costs tens of
+// milliseconds per arm motion, up to 60 % of the solve on the table-top examples (docs/arms.md).
 constexpr double kArmResample_rad = 0.1;
 
 geometry::Path replayShortcut(const geometry::ClearanceModel& m, const geometry::Path& path, const Eigen::VectorXd& step,

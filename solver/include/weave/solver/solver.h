@@ -45,8 +45,8 @@ struct SolverOptions {
   bool smooth = true;
   geometry::SmoothingOptions smoothing = defaultPlanarSmoothing();
   // Arms' motions through Ipopt as well (`weave solve --arm-ipopt`): certified clearance and
-  // joint paths a few percent shorter than the default replay shortcut, for about 0.1 s per
-  // motion instead of milliseconds (docs/arms.md). Off: the replay shortcut.
+  // joint paths a few percent shorter than the default replay shortcut, for tens of milliseconds
+  // per motion instead of a few (docs/arms.md). Off: the replay shortcut.
   bool arm_ipopt = false;
   // Threads smoothing motions at once (`weave solve --smoothing-threads N`), each with a scene of
   // its own; the plan is the same for every value.
