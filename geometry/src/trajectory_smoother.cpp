@@ -866,6 +866,25 @@ Path shortcutPath(const ClearanceModel& m, const Path& path, double margin_m, Cl
   return out;
 }
 
+namespace {
+
+// The path keeps the margin (half an end's clearance where that end is closer, as the rows ask)
+// at states sampled every 5 mm of body motion: a choice between two paths that are both
+// replayed, no certificate.
+bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m) {
+  const double need_m = std::min({margin_m, 0.5 * minOf(cappedDistances(m, path.front(), nullptr)),
+                                  0.5 * minOf(cappedDistances(m, path.back(), nullptr))});
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(m, path[i], path[i + 1]) / 0.005)));
+    for (int k = 1; k <= pieces; ++k)
+      if (minOf(cappedDistances(m, path[i] + (path[i + 1] - path[i]) * (double(k) / pieces), nullptr)) < need_m)
+        return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
                            Clock::time_point deadline) {
   const Clock::time_point t0 = Clock::now();
@@ -932,6 +951,17 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       r.closed_form = true;
       return finish(SmoothingStatus::Smoothed, warm, "", c);
     }
+    // A straight input that keeps the margin where sampled but is not certified at it (its
+    // bound, at the certificate's 1 cm pieces, stays below the margin): Ipopt cannot shorten it
+    // (the line is the shortest path between the ends and the objective's optimum, above), and
+    // a longer result than a warm start that keeps the margin is not used (below). It is kept,
+    // without Ipopt (Panda hanoi3: 0.2 s of Ipopt for a 2.5 % longer path, then dropped).
+    if (was_straight && o.shortcut_fallback && keepsMarginSampled(model, warm, o.margin_m) &&
+        replayPath(model, warm, replay_step) < 0)
+      return finish(SmoothingStatus::Shortcut, warm,
+                    "the straight line between the ends keeps the margin where sampled but is not certified at it; "
+                    "Ipopt could only lengthen it",
+                    c);
   }
   const double warm_length = pathLength(warm, W);  // densification keeps the polyline: its length
   const std::vector<Sample> warm_samples = densify(model, warm, o, W, deadline);
@@ -955,20 +985,6 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       for (std::size_t row = 0; row < cert.size(); ++row) active.push_back(!(cert[row] >= need[row]));
       memo.emplace(warm_samples);
     }
-    // The warm start keeps the margin (half an end's clearance where that end is closer, as the
-    // rows ask), sampled every 5 mm of body motion: only then is a longer result worse than it (a
-    // choice between two paths that are both replayed; no certificate is claimed by it).
-    auto warmKeepsMargin = [&] {
-      const double need_m = std::min({o.margin_m, 0.5 * minOf(cappedDistances(model, warm.front(), nullptr)),
-                                      0.5 * minOf(cappedDistances(model, warm.back(), nullptr))});
-      for (std::size_t i = 0; i + 1 < warm.size(); ++i) {
-        const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(model, warm[i], warm[i + 1]) / 0.005)));
-        for (int k = 1; k <= pieces; ++k)
-          if (minOf(cappedDistances(model, warm[i] + (warm[i + 1] - warm[i]) * (double(k) / pieces), nullptr)) < need_m)
-            return false;
-      }
-      return true;
-    };
     Path candidate_path;
     std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
@@ -1038,7 +1054,8 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       // than the straight line, Panda mixed_heights_tower seed 2).
       const double length = pathLength(s, W);
       const bool longer = length > warm_length * (1 + 1e-9);
-      const bool keeps = longer && warmKeepsMargin();
+      // Only a warm start that keeps the margin (sampled) makes a longer result worse than it.
+      const bool keeps = longer && keepsMarginSampled(model, warm, o.margin_m);
       const bool detour = !keeps && length > kDetour * warm_length && replayPath(model, warm, replay_step) < 0;
       if (keeps || detour) {
         r.ipopt_longer = true;

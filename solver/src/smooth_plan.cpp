@@ -21,6 +21,7 @@
 #include <cmath>
 #include <exception>
 #include <optional>
+#include <system_error>
 #include <thread>
 
 #include "weave/geometry/inverse_kinematics.h"
@@ -164,10 +165,14 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
   const geometry::Path middle(full.begin() + head, full.begin() + last + 1);
 
   std::vector<std::pair<geometry::BodyId, int>> attached;
-  std::vector<geometry::BodyId> allowed;
+  std::vector<geometry::BodyId> allowed;  // planar: pairs allowed here; arm: pairs allowed before
   const geometry::BodyId body = a.type == ActionType::Transfer && o >= 0 ? ps.object_bodies[o] : -1;
   if (body >= 0 && arm) {
     scene.setBodyPose(body, robot.model->forwardKinematics(full.front())[hand] * a.X_BO);
+    // detachHeld disallows the hand's links again, also those the problem allows: restored below,
+    // so that the scene is as before for the next motion smoothed in it.
+    for (geometry::BodyId link : scene.robotBodies(robot_id))
+      if (scene.isCollisionAllowed(body, link)) allowed.push_back(link);
     geometry::attachHeld(scene, body, robot_id, hand);
     attached.emplace_back(body, hand);
   } else if (body >= 0) {
@@ -243,6 +248,7 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
 
   if (body >= 0 && arm) {
     geometry::detachHeld(scene, body, robot_id, hand);
+    for (geometry::BodyId l : allowed) scene.allowCollision(body, l);
   } else if (body >= 0) {
     scene.detach(body);
     for (geometry::BodyId l : allowed) scene.allowCollision(body, l, false);
@@ -339,24 +345,22 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   const bool mumps = options.smoothing.kkt_solver == geometry::SmoothingOptions::KktSolver::Mumps;
   const int workers = mumps ? 1 : std::max(1, std::min(options.smoothing_threads, static_cast<int>(jobs.size())));
   {
+    // Every scene built here, before any thread starts: scenes share their meshes' FCL objects
+    // (sharedGeometry), whose bounding boxes building a scene writes. (0.1 ms per scene.)
+    std::vector<ProblemScene> scenes;
+    for (int w = 0; w < workers; ++w) scenes.push_back(sceneFor());
+    auto runWorker = [&](int w) {
+      for (std::size_t k = w; k < jobs.size(); k += workers) smoothJob(scenes[w], jobs[k]);
+    };
     std::vector<std::thread> threads;
-    for (int w = 1; w < workers; ++w)
-      threads.emplace_back([&, w] {
-        std::optional<ProblemScene> ps;
-        for (std::size_t k = w; k < jobs.size(); k += workers) {
-          if (!ps) {
-            try {
-              ps = sceneFor();
-            } catch (...) {
-              jobs[k].error = std::current_exception();
-              continue;
-            }
-          }
-          smoothJob(*ps, jobs[k]);
-        }
-      });
-    ProblemScene ps = sceneFor();
-    for (std::size_t k = 0; k < jobs.size(); k += workers) smoothJob(ps, jobs[k]);
+    int started = 1;  // workers 1 .. started - 1 have a thread; the others run here
+    try {
+      for (; started < workers; ++started) threads.emplace_back(runWorker, started);
+    } catch (const std::system_error&) {
+      // no more threads: the same plan from fewer (each motion starts from the same state)
+    }
+    runWorker(0);
+    for (int w = started; w < workers; ++w) runWorker(w);
     for (std::thread& t : threads) t.join();
   }
   for (const Job& j : jobs)

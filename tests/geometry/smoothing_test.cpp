@@ -248,6 +248,38 @@ TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
   EXPECT_GE(sampledClearance(scene, robot, scene.robotBodies(robot), r.path), o.margin_m - 1e-6);
 }
 
+// 12 mm from a box with a 10 mm margin: the straight line keeps the margin, but its certificate
+// (1 cm pieces) cannot prove it. Ipopt could only return a longer path, which would not be
+// used: the line is kept without Ipopt, as a shortcut, with its certified (smaller) clearance.
+TEST(Smoothing, AStraightLineThatKeepsTheMarginUncertifiedIsKeptWithoutIpopt) {
+  CollisionScene scene;
+  addBox(scene, "near_block", 0.8, 1.2, 0.212, 1.0);
+  const RobotModel model = diskRobot();
+  const RobotId robot = scene.addRobot(model);
+  SceneClearance clearance(scene, robot);
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.01;
+  const Path path = {xyt(0, 0, 0), xyt(2.0, 0, 0)};
+  ASSERT_NEAR(sampledClearance(scene, robot, scene.robotBodies(robot), path), 0.012, 1e-6);
+  ASSERT_LT(certifiedClearance(clearance, path), o.margin_m);
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Shortcut) << r.message;
+  EXPECT_FALSE(r.closed_form);
+  EXPECT_EQ(r.ipopt_iterations, 0);
+  EXPECT_NE(r.message.find("Ipopt could only lengthen it"), std::string::npos) << r.message;
+  ASSERT_EQ(r.path.size(), 2u);
+  EXPECT_TRUE(r.path.front().isApprox(path.front(), 0.0));
+  EXPECT_TRUE(r.path.back().isApprox(path.back(), 0.0));
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_LT(r.min_clearance_m, o.margin_m);
+  // Closer than the margin somewhere (the box 2 mm nearer): Ipopt is still asked.
+  CollisionScene closer;
+  addBox(closer, "near_block", 0.8, 1.2, 0.205, 1.0);
+  const RobotId robot2 = closer.addRobot(model);
+  SceneClearance clearance2(closer, robot2);
+  EXPECT_GT(smoothPath(clearance2, path, o).ipopt_iterations, 0);
+}
+
 // The start is 2 mm from a wall, closer than the 3 mm margin: no row at it could keep the margin
 // (a segment's bound is at most the clearance of its ends), so the first segment keeps half of
 // the start's clearance and every other one the margin. Ipopt smooths it instead of failing.

@@ -49,7 +49,7 @@ struct SolverOptions {
   // per motion instead of a few (docs/arms.md). Off: the replay shortcut.
   bool arm_ipopt = false;
   // Threads smoothing motions at once (`weave solve --smoothing-threads N`), each with a scene of
-  // its own; the plan is the same for every value.
+  // its own; the plan is the same for every value (unless the deadline cuts a motion short).
   int smoothing_threads = 2;
   // Called with one line of progress (horizon, candidates, learned constraints); may be empty.
   std::function<void(const std::string&)> log;
