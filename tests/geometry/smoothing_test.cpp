@@ -231,15 +231,24 @@ TEST(Smoothing, CertifiedStraightLineNeedsNoIpopt) {
 // A planner path that is already one straight segment, 5 mm from a box at its middle, is no closed
 // form under a 1 cm margin (found in review: it was returned as "certified" without a check):
 // Ipopt moves it to the margin.
-TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
+// The disk robot on the straight line (0, 0) -> (2, 0) past a box whose near side is at y = y0_m
+// (clearance y0_m - 0.2), with a 1 cm margin.
+struct NearBlock {
   CollisionScene scene;
-  addBox(scene, "near_block", 0.8, 1.2, 0.205, 1.0);
-  const RobotModel model = diskRobot();
-  const RobotId robot = scene.addRobot(model);
-  SceneClearance clearance(scene, robot);
+  RobotId robot;
+  SceneClearance clearance;
   SmoothingOptions o = planarOptions();
-  o.margin_m = 0.01;
   const Path path = {xyt(0, 0, 0), xyt(2.0, 0, 0)};
+  explicit NearBlock(double y0_m)
+      : robot((addBox(scene, "near_block", 0.8, 1.2, y0_m, 1.0), scene.addRobot(diskRobot()))),
+        clearance(scene, robot) {
+    o.margin_m = 0.01;
+  }
+};
+
+TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
+  NearBlock b(0.205);
+  auto& [scene, robot, clearance, o, path] = b;
   ASSERT_LT(sampledClearance(scene, robot, scene.robotBodies(robot), path), o.margin_m);
   const SmoothingResult r = smoothPath(clearance, path, o);
   EXPECT_FALSE(r.closed_form) << r.message;
@@ -251,15 +260,10 @@ TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
 // 12 mm from a box with a 10 mm margin: the straight line keeps the margin, but its certificate
 // (1 cm pieces) cannot prove it. Ipopt could only return a longer path, which would not be
 // used: the line is kept without Ipopt, as a shortcut, with its certified (smaller) clearance.
+// (Closer than the margin somewhere, Ipopt is still asked: the test above.)
 TEST(Smoothing, AStraightLineThatKeepsTheMarginUncertifiedIsKeptWithoutIpopt) {
-  CollisionScene scene;
-  addBox(scene, "near_block", 0.8, 1.2, 0.212, 1.0);
-  const RobotModel model = diskRobot();
-  const RobotId robot = scene.addRobot(model);
-  SceneClearance clearance(scene, robot);
-  SmoothingOptions o = planarOptions();
-  o.margin_m = 0.01;
-  const Path path = {xyt(0, 0, 0), xyt(2.0, 0, 0)};
+  NearBlock b(0.212);
+  auto& [scene, robot, clearance, o, path] = b;
   ASSERT_NEAR(sampledClearance(scene, robot, scene.robotBodies(robot), path), 0.012, 1e-6);
   ASSERT_LT(certifiedClearance(clearance, path), o.margin_m);
   const SmoothingResult r = smoothPath(clearance, path, o);
@@ -272,12 +276,6 @@ TEST(Smoothing, AStraightLineThatKeepsTheMarginUncertifiedIsKeptWithoutIpopt) {
   EXPECT_TRUE(r.path.back().isApprox(path.back(), 0.0));
   EXPECT_GT(r.min_clearance_m, 0.0);
   EXPECT_LT(r.min_clearance_m, o.margin_m);
-  // Closer than the margin somewhere (the box 2 mm nearer): Ipopt is still asked.
-  CollisionScene closer;
-  addBox(closer, "near_block", 0.8, 1.2, 0.205, 1.0);
-  const RobotId robot2 = closer.addRobot(model);
-  SceneClearance clearance2(closer, robot2);
-  EXPECT_GT(smoothPath(clearance2, path, o).ipopt_iterations, 0);
 }
 
 // The start is 2 mm from a wall, closer than the 3 mm margin: no row at it could keep the margin
