@@ -9,7 +9,9 @@
 // before returning it. Then every motion is timed under the robot's velocity and acceleration
 // limits, and validatePlan checks the whole plan; a smoothed motion it still rejects (the
 // validator also requires the robot's bounding box to stay over the floor, which smoothing only
-// re-checks) goes back to the planner's path.
+// re-checks) goes back to the planner's path. The motions are smoothed on
+// SolverOptions::smoothing_threads threads, each with a scene of its own (the replay before each
+// motion recorded first); the plan is the same for any number.
 //
 // Arms (joint_path): the straight tool moves at either end of a motion (leaving and reaching an
 // access configuration, arm_oracle.h) are kept as they are: the gripper must approach and leave
