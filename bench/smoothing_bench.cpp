@@ -201,7 +201,13 @@ int main(int argc, char** argv) {
   if (motions_out)
     std::fprintf(motions_out, "problem,seed,action,status,ipopt_iterations,ipopt_ms,ms,straight_free,length_before_m,length_after_m,smoothing_s,total_s,message\n");
   for (const std::string& file : files) {
-    const Problem problem = loadProblem(file);
+    Problem problem;
+    try {
+      problem = loadProblem(file);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());  // names the file and what is wrong with it
+      return 2;
+    }
     weave::bench::SmoothingTally t;
     std::vector<double> ratio, jerk, jerk_raw;
     double duration = 0.0, duration_raw = 0.0;  // timed motions, summed over the seeds solved both ways
