@@ -16,7 +16,6 @@
 #include <iomanip>
 #include <limits>
 #include <map>
-#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -216,19 +215,6 @@ constexpr int kMaxRounds = 4;
 // last this many iterations against its minimum before them.
 constexpr int kStallWindow = 10;
 
-// ---- the NLP ----
-//
-// Variables: the interior waypoints q_1 .. q_{N-2} (n each), then, for every segment i with at
-// least one clearance row, per dof j a slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear
-// constraints), so that delta_k = sum_j L_kj t_ij is linear and smooth: |x| itself has a kink
-// where a dof stops moving, on which Ipopt cycles. Constraints: the clearance rows (segment i,
-// term k) of the active set, then the slack rows.
-//
-// The active set: a row whose certificate on the warm start exceeds the margin by a wide band
-// cannot bind near it, so it is left out of the NLP (with its segment's slacks, and the distance
-// queries of waypoints no active row needs). Every candidate (the solution, a best feasible
-// iterate) is checked against all rows (fullWorst); smoothPath adds the violated rows and solves
-// again, so what is returned keeps the margin on every segment and term, as with all rows.
 // Distances remembered per waypoint of a warm start and term, with the configuration each was
 // queried at (column k of q[i]): lower bounds anywhere near it (SmoothingNlp::fullWorst).
 struct DistanceMemo {
@@ -243,6 +229,19 @@ struct DistanceMemo {
   }
 };
 
+// ---- the NLP ----
+//
+// Variables: the interior waypoints q_1 .. q_{N-2} (n each), then, for every segment i with at
+// least one clearance row, per dof j a slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear
+// constraints), so that delta_k = sum_j L_kj t_ij is linear and smooth: |x| itself has a kink
+// where a dof stops moving, on which Ipopt cycles. Constraints: the clearance rows (segment i,
+// term k) of the active set, then the slack rows.
+//
+// The active set: a row whose certificate on the warm start exceeds the margin by a wide band
+// cannot bind near it, so it is left out of the NLP (with its segment's slacks, and the distance
+// queries of waypoints no active row needs). Every candidate (the solution, a best feasible
+// iterate) is checked against all rows (fullWorst); smoothPath adds the violated rows and solves
+// again, so what is returned keeps the margin on every segment and term, as with all rows.
 class SmoothingNlp : public Ipopt::TNLP {
   // How dof j's motion |q_{i+1,j} - q_{i,j}| on segment i enters the clearance rows: a slack
   // (slack >= 0: its index; rows t - dq >= 0, t + dq >= 0), or, where the warm start moves the
@@ -977,18 +976,17 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
         rowMargins(warm_samples.front().d, warm_samples.back().d,
                    static_cast<int>(warm.size()) - 1, o.margin_m);
     std::vector<char> active;
-    std::optional<DistanceMemo> memo;
     {
       std::vector<double> need = row_margin;
       for (double& x : need) x += o.active_band_m;
       const std::vector<double> cert = rowCertificatesOf(model, warm_samples, need);
       for (std::size_t row = 0; row < cert.size(); ++row) active.push_back(!(cert[row] >= need[row]));
-      memo.emplace(warm_samples);
     }
+    DistanceMemo memo(warm_samples);  // shared by the rounds' NLPs (the same warm start)
     Path candidate_path;
     std::vector<Sample> candidate_samples;  // its waypoints' distances, from the check of its rows
     for (int round = 0; round < kMaxRounds; ++round) {
-    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, *memo, deadline);
+    Ipopt::SmartPtr<SmoothingNlp> nlp = new SmoothingNlp(model, warm, o, W, active, row_margin, memo, deadline);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = ipoptApplication();
     if (Ipopt::IsNull(app)) {
       why = "Ipopt: could not be initialized";
