@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/clearance_test_util.h"
 #include "weave/geometry/collision_scene.h"
 #include "weave/geometry/robot_model.h"
 
@@ -514,16 +515,11 @@ TEST(SceneClearanceTerms, GradientsMatchFiniteDifferences) {
     Eigen::VectorXd d;
     Eigen::MatrixXd G;
     c.distances(q, d, &G);
+    const Eigen::MatrixXd fds = weave::testing::centralDifferenceGradients(c, q, 1e-6);
     for (int j = 0; j < c.numDofs(); ++j) {
-      const double h = 1e-6;
-      Eigen::VectorXd qp = q, qm = q, dp, dm;
-      qp[j] += h;
-      qm[j] -= h;
-      c.distances(qp, dp, nullptr);
-      c.distances(qm, dm, nullptr);
       for (int k = 0; k < c.numTerms(); ++k) {
         if (!std::isfinite(d[k]) || d[k] < 1e-3) continue;
-        const double fd = (dp[k] - dm[k]) / (2 * h);
+        const double fd = fds(k, j);
         ++checked;
         pairs_checked += c.term(k).b >= 0;
         agree += std::abs(G(k, j) - fd) <= 1e-4 * (1.0 + std::abs(fd));

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "../../geometry/src/sparse_ldl.h"
+#include "support/clearance_test_util.h"
 #include "weave/geometry/collision_scene.h"
 #include "weave/geometry/trajectory.h"
 
@@ -586,15 +587,10 @@ TEST(SceneClearance, GradientsMatchFiniteDifferences) {
     Eigen::VectorXd d;
     Eigen::MatrixXd G;
     clearance.distances(q, d, &G);
-    for (int j = 0; j < 3; ++j) {
-      const double h = 1e-6;
-      Eigen::VectorXd qp = q, qm = q, dp, dm;
-      qp[j] += h;
-      qm[j] -= h;
-      clearance.distances(qp, dp, nullptr);
-      clearance.distances(qm, dm, nullptr);
-      for (int k = 0; k < 2; ++k) EXPECT_NEAR(G(k, j), (dp[k] - dm[k]) / (2 * h), 1e-4) << "q " << q.transpose() << " body " << k << " dof " << j;
-    }
+    const Eigen::MatrixXd fd = weave::testing::centralDifferenceGradients(clearance, q, 1e-6);
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 2; ++k)
+        EXPECT_NEAR(G(k, j), fd(k, j), 1e-4) << "q " << q.transpose() << " body " << k << " dof " << j;
   }
   // Speed bounds: the box robot's corners are 0.25 m from its axis; the bar reaches 0.4 + 0.15.
   EXPECT_NEAR(clearance.pointSpeedBound(0)[2], 0.25, 0.06);
