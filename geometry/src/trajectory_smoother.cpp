@@ -869,15 +869,38 @@ namespace {
 
 // The path keeps the margin (half an end's clearance where that end is closer, as the rows ask)
 // at states sampled every 5 mm of body motion: a choice between two paths that are both
-// replayed, no certificate.
+// replayed, no certificate. A sample queries only the terms whose lower bound there is below
+// the margin: the last distance queried for the term less how far its points can have moved
+// since (the static speeds), so the answer is the one of querying every term at every sample
+// (Panda hanoi5 with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60
+// terms at over a thousand states per motion).
 bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m) {
-  const double need_m = std::min({margin_m, 0.5 * minOf(cappedDistances(m, path.front(), nullptr)),
-                                  0.5 * minOf(cappedDistances(m, path.back(), nullptr))});
+  Eigen::VectorXd lower_m = cappedDistances(m, path.front(), nullptr);
+  const double need_m =
+      std::min({margin_m, 0.5 * minOf(lower_m), 0.5 * minOf(cappedDistances(m, path.back(), nullptr))});
+  const int K = m.numTerms();
+  std::vector<char> wanted(static_cast<std::size_t>(K));
+  Eigen::VectorXd drop_m(K);
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Eigen::VectorXd dq = path[i + 1] - path[i];
     const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(m, path[i], path[i + 1]) / 0.005)));
-    for (int k = 1; k <= pieces; ++k)
-      if (minOf(cappedDistances(m, path[i] + (path[i + 1] - path[i]) * (double(k) / pieces), nullptr)) < need_m)
-        return false;
+    // A piece moves term k's points by at most drop_m[k] (rounding up: never a bound too high).
+    for (int k = 0; k < K; ++k) drop_m[k] = (1 + 1e-9) * m.pointSpeedBound(k).dot(dq.cwiseAbs()) / pieces;
+    for (int p = 1; p <= pieces; ++p) {
+      bool any = false;
+      for (int k = 0; k < K; ++k) {
+        lower_m[k] -= drop_m[k];
+        wanted[k] = lower_m[k] < need_m;
+        any = any || wanted[k];
+      }
+      if (!any) continue;
+      const Eigen::VectorXd d = cappedDistances(m, path[i] + dq * (static_cast<double>(p) / pieces), nullptr, &wanted);
+      for (int k = 0; k < K; ++k)
+        if (wanted[k]) {
+          if (d[k] < need_m) return false;
+          lower_m[k] = d[k];
+        }
+    }
   }
   return true;
 }
