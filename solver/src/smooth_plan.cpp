@@ -19,9 +19,11 @@
 // within the clearance margin. Only the joint-space part between the two lines is smoothed, with
 // every joint weighted 1 (rad) and replayed at the validator's 0.02 rad.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <numeric>
 #include <optional>
 #include <system_error>
 #include <thread>
@@ -340,10 +342,12 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     }
     j.smoothing_s = secondsSince(t_motion);
   };
-  // Motion k on worker k mod T (worker 0: this thread), each worker with a scene of its own.
-  // Every motion starts from the same state of its worker (smoothMotion forgets GJK's warm
-  // starts, smoothPath the linear solver's orders), so the plan does not depend on T.
-  // (MUMPS is not thread-safe.)
+  // Each worker (worker 0: this thread) has a scene of its own and takes the next motion of a
+  // shared queue, the longest first (the planner's path length, a proxy for the smoothing's
+  // cost: Panda sussman's two longest motions took 60 % of it, and fixed turns gave one worker
+  // both). Every motion starts from the same state of its worker (smoothMotion forgets GJK's
+  // warm starts, smoothPath the linear solver's orders), so the plan depends neither on T nor
+  // on which worker smooths what. (MUMPS is not thread-safe.)
   const bool mumps = options.smoothing.kkt_solver == geometry::SmoothingOptions::KktSolver::Mumps;
   const int workers = mumps ? 1 : std::max(1, std::min(options.smoothing_threads, static_cast<int>(jobs.size())));
   {
@@ -351,8 +355,14 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     // (sharedGeometry), whose bounding boxes building a scene writes. (0.1 ms per scene.)
     std::vector<ProblemScene> scenes;
     for (int w = 0; w < workers; ++w) scenes.push_back(sceneFor());
+    std::vector<std::size_t> order(jobs.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return jobs[x].m.length_before_m > jobs[y].m.length_before_m;
+    });
+    std::atomic<std::size_t> next{0};
     auto runWorker = [&](int w) {
-      for (std::size_t k = w; k < jobs.size(); k += workers) smoothJob(scenes[w], jobs[k]);
+      for (std::size_t k = next++; k < order.size(); k = next++) smoothJob(scenes[w], jobs[order[k]]);
     };
     std::vector<std::thread> threads;
     int started = 1;  // workers 1 .. started - 1 have a thread; the others run here
