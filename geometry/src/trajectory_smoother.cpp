@@ -786,6 +786,11 @@ std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const Smo
 
 }  // namespace
 
+SmoothingOptions::KktSolver effectiveKktSolver(SmoothingOptions::KktSolver requested) {
+  using K = SmoothingOptions::KktSolver;
+  return requested == K::SparseLdl && ldl::registerWithIpopt() ? K::SparseLdl : K::Mumps;
+}
+
 const char* toString(SmoothingStatus s) {
   switch (s) {
     case SmoothingStatus::Smoothed: return "smoothed";
@@ -1015,7 +1020,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       why = "Ipopt: could not be initialized";
       break;
     }
-    const bool ldl = o.kkt_solver == SmoothingOptions::KktSolver::SparseLdl && ldl::registerWithIpopt();
+    const bool ldl = effectiveKktSolver(o.kkt_solver) == SmoothingOptions::KktSolver::SparseLdl;
     app->Options()->SetStringValue("linear_solver", ldl ? "ma27" : "mumps");
     app->Options()->SetIntegerValue("max_iter", o.max_iterations);
     app->Options()->SetNumericValue("tol", o.tolerance);

@@ -348,7 +348,8 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   // both). Every motion starts from the same state of its worker (smoothMotion forgets GJK's
   // warm starts, smoothPath the linear solver's orders), so the plan depends neither on T nor
   // on which worker smooths what. (MUMPS is not thread-safe.)
-  const bool mumps = options.smoothing.kkt_solver == geometry::SmoothingOptions::KktSolver::Mumps;
+  const bool mumps = geometry::effectiveKktSolver(options.smoothing.kkt_solver) ==
+                     geometry::SmoothingOptions::KktSolver::Mumps;
   const int workers = mumps ? 1 : std::max(1, std::min(options.smoothing_threads, static_cast<int>(jobs.size())));
   {
     // Every scene built here, before any thread starts: scenes share their meshes' FCL objects

@@ -144,6 +144,9 @@ TEST(Smoothing, SparseLdlAndMumpsGiveTheSameSolution) {
     o.margin_m = 0.01;
     o.active_band_m = band;
     ASSERT_EQ(o.kkt_solver, SmoothingOptions::KktSolver::SparseLdl);
+    // Debian's Ipopt takes weave's LDL^T (smoothing threads rely on it: MUMPS is not thread-safe).
+    ASSERT_EQ(effectiveKktSolver(o.kkt_solver), SmoothingOptions::KktSolver::SparseLdl);
+    EXPECT_EQ(effectiveKktSolver(SmoothingOptions::KktSolver::Mumps), SmoothingOptions::KktSolver::Mumps);
     const long before = ldl::ipoptFactorizations();
     const SmoothingResult ldl = smoothPath(clearance, path, o);
     const long by_ldl = ldl::ipoptFactorizations() - before;

@@ -313,6 +313,10 @@ struct SmoothingResult {
   double time_s = 0.0;  // everything: densification, Ipopt, fallbacks, replay
 };
 
+// The linear solver smoothPath's Ipopt uses for `requested`: SparseLdl only where weave's LDL^T
+// could be registered with Ipopt (MUMPS otherwise, which is not thread-safe).
+SmoothingOptions::KktSolver effectiveKktSolver(SmoothingOptions::KktSolver requested);
+
 // Throws GeometryError for a path with a wrong dof count or non-finite values.
 SmoothingResult smoothPath(const ClearanceModel& model, const Path& path, const SmoothingOptions& options,
                            Clock::time_point deadline = Clock::time_point::max());
