@@ -693,6 +693,13 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> ipoptApplication() {
   // iteration, with about as many iterations.
   a->Options()->SetStringValue("mu_oracle", "probing");
   a->Options()->SetIntegerValue("min_refinement_steps", 0);
+  // No gradient-based scaling: an arm's objective has gradients above Ipopt's 100 (the
+  // acceleration term grows with N^3), and scaling it down took more iterations to a longer
+  // path. Panda examples with --arm-ipopt (7 problems x 3 seeds): smoothing 4.1-4.5 s against
+  // 5.3-5.9 s, joint-space cost 621.7 against 624.7 rad, 10 motions falling back to the shortcut
+  // against 12. Tidy-up (5 seeds): median length reduction 4.4 against 4.1 %, timed durations
+  // 1096.7 against 1095.9 s, one fallback fewer.
+  a->Options()->SetStringValue("nlp_scaling_method", "none");
   // The Hessian is the objective's, constant (see the top of this file): evaluated once.
   a->Options()->SetStringValue("hessian_constant", "yes");
   // No least-squares estimate of the first multipliers (one more factorization per solve): from

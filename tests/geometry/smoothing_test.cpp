@@ -282,6 +282,30 @@ TEST(Smoothing, AStraightLineThatKeepsTheMarginUncertifiedIsKeptWithoutIpopt) {
   EXPECT_LT(r.min_clearance_m, o.margin_m);
 }
 
+// A short path 5 mm under a narrow bump, with an 8 cm margin: keeping the margin means bowing
+// the path 7.5 cm away over 20 cm, far more than 1.1 times its length. The planner's path is
+// collision-free, so it is kept (status shortcut) rather than such a detour, and the message
+// says so; its certified clearance is what it reports.
+TEST(Smoothing, ALongDetourToKeepTheMarginIsNotUsed) {
+  CollisionScene scene;
+  addBox(scene, "bump", 0.98, 1.02, 0.205, 1.0);
+  const RobotId robot = scene.addRobot(diskRobot());
+  SceneClearance clearance(scene, robot);
+  const Path path = {xyt(0.9, 0, 0), xyt(0.95, 0, 0), xyt(1.0, 0, 0), xyt(1.05, 0, 0), xyt(1.1, 0, 0)};
+  const std::vector<BodyId> bodies = scene.robotBodies(robot);
+  ASSERT_NEAR(sampledClearance(scene, robot, bodies, path), 0.005, 1e-6);
+  SmoothingOptions o = planarOptions();
+  o.margin_m = 0.08;
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Shortcut) << r.message;
+  EXPECT_TRUE(r.ipopt_longer) << r.message;
+  EXPECT_GT(r.ipopt_iterations, 0);
+  EXPECT_NE(r.message.find("collision-free though closer than the margin"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.length_after, r.length_before, 1e-9) << "the planner's straight path";
+  EXPECT_GE(r.min_clearance_m, 0.0);
+  EXPECT_LE(r.min_clearance_m, 0.005 + 1e-6);
+}
+
 // The start is 2 mm from a wall, closer than the 3 mm margin: no row at it could keep the margin
 // (a segment's bound is at most the clearance of its ends), so the first segment keeps half of
 // the start's clearance and every other one the margin. Ipopt smooths it instead of failing.

@@ -262,10 +262,12 @@ TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
 }
 
 // Ipopt's path is at most 1.1 times as long as the default's replay shortcut: in seed 2 of
-// mixed_heights_tower the fingers pass 2.9 mm from the block they left, under the 3 mm margin,
-// and keeping the margin took a joint path 72 % longer than the collision-free straight line;
-// the straight line is kept there (status shortcut, and the message says why). (Elsewhere a
-// path may be a few percent longer than the planner's to keep the margin: not asserted here.)
+// mixed_heights_tower the fingers pass 2.9 mm from the block they left, under the 3 mm margin.
+// With Ipopt's gradient-based scaling, keeping the margin there took a joint path 72 % longer
+// than the collision-free straight line, and the straight line was kept (the detour rule,
+// Smoothing.ALongDetourToKeepTheMarginIsNotUsed); without it Ipopt keeps the margin 0.3 %
+// longer. Either way no motion exceeds 1.1 times, and one that is not smoothed says why.
+// (Elsewhere a path may be a few percent longer than the planner's to keep the margin.)
 TEST_F(ArmSmoothingTest, ArmIpoptKeepsAFreeStraightLineOverALongDetour) {
   const Problem p = loadProblem(kMixedTower);
   const auto [shortcut, r] = solveBothWays(p, 2);
@@ -273,14 +275,16 @@ TEST_F(ArmSmoothingTest, ArmIpoptKeepsAFreeStraightLineOverALongDetour) {
   ASSERT_EQ(r.plan.stats.motions.size(), shortcut.plan.stats.motions.size());
   const ValidationResult v = validatePlan(p, r.plan);
   EXPECT_TRUE(v.ok) << v.message;
-  int kept = 0;
   for (std::size_t k = 0; k < r.plan.stats.motions.size(); ++k) {
     const MotionSmoothing& m = r.plan.stats.motions[k];
     const MotionSmoothing& s = shortcut.plan.stats.motions[k];
     EXPECT_LE(m.length_after_m, 1.1 * s.length_after_m) << "action " << m.action << ": " << m.message;
-    kept += m.message.find("collision-free though closer than the margin") != std::string::npos;
+    if (m.status == "smoothed") {
+      EXPECT_GT(m.min_clearance_m, 0.0) << "action " << m.action;
+    } else {
+      EXPECT_FALSE(m.message.empty()) << "action " << m.action << " (" << m.status << ") says why";
+    }
   }
-  EXPECT_GE(kept, 1);
 }
 
 TEST_F(ArmSmoothingTest, NoSmoothKeepsThePathsButTimesThem) {
