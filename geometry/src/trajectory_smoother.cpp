@@ -700,6 +700,12 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> ipoptApplication() {
   // against 12. Tidy-up (5 seeds): median length reduction 4.4 against 4.1 %, timed durations
   // 1096.7 against 1095.9 s, one fallback fewer.
   a->Options()->SetStringValue("nlp_scaling_method", "none");
+  // Mehrotra's affine corrector: one more backsolve per iteration with the factorization kept,
+  // fewer iterations (each costs a distance query per active row and waypoint). Panda
+  // --arm-ipopt, 7 problems x 3 seeds: smoothing 2.67 s against 3.17 s, cost 621.5 against
+  // 621.7 rad, the same 10 fallbacks. Tidy-up (5 seeds): timed durations 1091.0 against 1096.7 s,
+  // median length reduction 4.2 against 4.4 %, a median Ipopt iteration fewer per motion.
+  a->Options()->SetStringValue("corrector_type", "affine");
   // The Hessian is the objective's, constant (see the top of this file): evaluated once.
   a->Options()->SetStringValue("hessian_constant", "yes");
   // No least-squares estimate of the first multipliers (one more factorization per solve): from
