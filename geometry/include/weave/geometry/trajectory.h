@@ -248,8 +248,11 @@ struct SmoothingOptions {
   // systems are small; MUMPS's fixed cost per call made Ipopt's iterations several times slower.
   enum class KktSolver { SparseLdl, Mumps };
   KktSolver kkt_solver = KktSolver::SparseLdl;
-  // Ipopt (3.11; adaptive barrier with the probing oracle). 40: the narrow-passage tests take
-  // 24-26 with these options, 28 with the acceleration weight 0.1, 40 with 0.05.
+  // Ipopt (3.11; adaptive barrier with the probing oracle, Mehrotra's affine corrector, no NLP
+  // scaling: trajectory_smoother.cpp). 40: when it was set the narrow-passage tests took 24-26
+  // (28 with the acceleration weight 0.1, 40 with 0.05); with the progress stop and the options
+  // as they are they take 5 (Smoothing.NarrowPassageKeepsItsClearance) and 7 or 11
+  // (Smoothing.ActiveSetGrowsUntilEveryRowHolds).
   int max_iterations = 40;
   // Once a feasible iterate (on every row) has been seen: a solve whose best feasible objective
   // fell by less than progress_tolerance (relative) over the last progress_iterations iterations
