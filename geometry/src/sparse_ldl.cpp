@@ -393,13 +393,22 @@ void forgetAnalyses() {
   next = 0;
 }
 
+namespace {
+std::once_flag registration;
+bool registered_ours = false;
+}  // namespace
+
 bool registerWithIpopt() {
-  static std::once_flag once;
   // A process that has loaded HSL's MA27 keeps it (both are valid solvers for Ipopt).
-  std::call_once(once, [] {
-    if (!LSL_isMA27available()) LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id);
+  std::call_once(registration, [] {
+    if (!LSL_isMA27available()) {
+      LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id);
+      registered_ours = true;
+    }
   });
   return LSL_isMA27available() != 0;
 }
+
+bool ownsIpoptMa27() { return registerWithIpopt() && registered_ours; }
 
 }  // namespace weave::geometry::ldl

@@ -88,6 +88,9 @@ class SparseLdl {
 // loads HSL later replaces SparseLdl for every Ipopt in the process). Returns whether Ipopt has
 // an "ma27" now.
 bool registerWithIpopt();
+// Whether Ipopt's "ma27" is SparseLdl (registerWithIpopt set it), not HSL's MA27: only then may
+// several threads run Ipopt at once.
+bool ownsIpoptMa27();
 
 // Factorizations done through Ipopt (MA27BD calls) on this thread so far: lets tests see which
 // solver Ipopt used.

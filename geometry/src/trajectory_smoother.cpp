@@ -700,8 +700,9 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> ipoptApplication() {
   // against 12. Tidy-up (5 seeds): median length reduction 4.4 against 4.1 %, timed durations
   // 1096.7 against 1095.9 s, one fallback fewer.
   a->Options()->SetStringValue("nlp_scaling_method", "none");
-  // Mehrotra's affine corrector: one more backsolve per iteration with the factorization kept,
-  // fewer iterations (each costs a distance query per active row and waypoint). Panda
+  // The affine corrector (corrector_type; with the adaptive barrier): each iteration first tries
+  // a corrected step from the factorization it has (its trial point evaluated like any other),
+  // and fewer iterations are needed (each queries the distances of every active row). Panda
   // --arm-ipopt, 7 problems x 3 seeds: smoothing 2.67 s against 3.17 s, cost 621.5 against
   // 621.7 rad, the same 10 fallbacks. Tidy-up (5 seeds): timed durations 1091.0 against 1096.7 s,
   // median length reduction 4.2 against 4.4 %, a median Ipopt iteration fewer per motion.
@@ -801,7 +802,7 @@ std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const Smo
 
 SmoothingOptions::KktSolver effectiveKktSolver(SmoothingOptions::KktSolver requested) {
   using K = SmoothingOptions::KktSolver;
-  return requested == K::SparseLdl && ldl::registerWithIpopt() ? K::SparseLdl : K::Mumps;
+  return requested == K::SparseLdl && ldl::ownsIpoptMa27() ? K::SparseLdl : K::Mumps;
 }
 
 const char* toString(SmoothingStatus s) {
@@ -889,8 +890,8 @@ namespace {
 // at states sampled every 5 mm of body motion: a choice between two paths that are both
 // replayed, no certificate. A sample queries only the terms whose lower bound there is below
 // the margin: the last distance queried for the term less how far its points can have moved
-// since (the static speeds), so the answer is the one of querying every term at every sample
-// (Panda hanoi5 with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60
+// since (the static speeds), so the answer is the one of querying every term at every sample,
+// up to the distance queries' own rounding (GJK warm-starts from fewer queries) (Panda hanoi5 with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60
 // terms at over a thousand states per motion).
 bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m) {
   Eigen::VectorXd lower_m = cappedDistances(m, path.front(), nullptr);
@@ -902,7 +903,8 @@ bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Eigen::VectorXd dq = path[i + 1] - path[i];
     const int pieces = std::max(1, static_cast<int>(std::ceil(maxDelta(m, path[i], path[i + 1]) / 0.005)));
-    // A piece moves term k's points by at most drop_m[k] (rounding up: never a bound too high).
+    // A piece moves term k's points by at most drop_m[k] (rounded up, with room for the rounding
+    // of the subtractions below, which is far smaller than the distances' own).
     for (int k = 0; k < K; ++k) drop_m[k] = (1 + 1e-9) * m.pointSpeedBound(k).dot(dq.cwiseAbs()) / pieces;
     for (int p = 1; p <= pieces; ++p) {
       bool any = false;

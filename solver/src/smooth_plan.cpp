@@ -344,8 +344,8 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   };
   // Each worker (worker 0: this thread) has a scene of its own and takes the next motion of a
   // shared queue, the longest first (the planner's path length, a proxy for the smoothing's
-  // cost: Panda sussman's two longest motions took 60 % of it, and fixed turns gave one worker
-  // both). Every motion starts from the same state of its worker (smoothMotion forgets GJK's
+  // cost, in each robot's own units: Panda sussman's two longest motions took 60 % of it, and
+  // fixed turns gave one worker both). Under a tight deadline the short motions are the ones cut. Every motion starts from the same state of its worker (smoothMotion forgets GJK's
   // warm starts, smoothPath the linear solver's orders), so the plan depends neither on T nor
   // on which worker smooths what. (MUMPS is not thread-safe.)
   const bool mumps = geometry::effectiveKktSolver(options.smoothing.kkt_solver) ==
@@ -366,14 +366,12 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
       for (std::size_t k = next++; k < order.size(); k = next++) smoothJob(scenes[w], jobs[order[k]]);
     };
     std::vector<std::thread> threads;
-    int started = 1;  // workers 1 .. started - 1 have a thread; the others run here
     try {
-      for (; started < workers; ++started) threads.emplace_back(runWorker, started);
+      for (int w = 1; w < workers; ++w) threads.emplace_back(runWorker, w);
     } catch (const std::system_error&) {
       // no more threads: the same plan from fewer (each motion starts from the same state)
     }
-    runWorker(0);
-    for (int w = started; w < workers; ++w) runWorker(w);
+    runWorker(0);  // this thread is worker 0, and takes what the others leave
     for (std::thread& t : threads) t.join();
   }
   for (const Job& j : jobs)

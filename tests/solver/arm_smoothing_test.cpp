@@ -263,12 +263,13 @@ TEST_F(ArmSmoothingTest, ArmIpoptSmoothsWithCertifiedClearance) {
 
 // Ipopt's path is at most 1.1 times as long as the default's replay shortcut: in seed 2 of
 // mixed_heights_tower the fingers pass 2.9 mm from the block they left, under the 3 mm margin.
-// With Ipopt's gradient-based scaling, keeping the margin there took a joint path 72 % longer
-// than the collision-free straight line, and the straight line was kept (the detour rule,
-// Smoothing.ALongDetourToKeepTheMarginIsNotUsed); without it Ipopt keeps the margin 0.3 %
-// longer. Either way no motion exceeds 1.1 times, and one that is not smoothed says why.
-// (Elsewhere a path may be a few percent longer than the planner's to keep the margin.)
-TEST_F(ArmSmoothingTest, ArmIpoptKeepsAFreeStraightLineOverALongDetour) {
+// With Ipopt's gradient-based scaling, keeping the margin there took a path 18-72 % longer than
+// the collision-free straight line (sessions 7-8), and the straight line was kept (the detour
+// rule, tested on its own in Smoothing.ALongDetourToKeepTheMarginIsNotUsed); without it Ipopt
+// keeps the margin 0.3 % longer. Either way no motion exceeds 1.1 times, and one that is not
+// smoothed says why. (Elsewhere a path may be a few percent longer than the planner's to keep
+// the margin.)
+TEST_F(ArmSmoothingTest, ArmIpoptStaysWithinATenthOfTheShortcutWhereTheFingersSkimTheBlock) {
   const Problem p = loadProblem(kMixedTower);
   const auto [shortcut, r] = solveBothWays(p, 2);
   ASSERT_EQ(r.status, SolveStatus::PlanFound) << r.reason;

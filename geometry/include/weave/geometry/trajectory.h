@@ -248,8 +248,8 @@ struct SmoothingOptions {
   // systems are small; MUMPS's fixed cost per call made Ipopt's iterations several times slower.
   enum class KktSolver { SparseLdl, Mumps };
   KktSolver kkt_solver = KktSolver::SparseLdl;
-  // Ipopt (3.11; adaptive barrier with the probing oracle, Mehrotra's affine corrector, no NLP
-  // scaling: trajectory_smoother.cpp). 40: when it was set the narrow-passage tests took 24-26
+  // Ipopt (3.11; adaptive barrier with the probing oracle, the affine corrector, no NLP scaling:
+  // trajectory_smoother.cpp). 40: when it was set the narrow-passage tests took 24-26
   // (28 with the acceleration weight 0.1, 40 with 0.05); with the progress stop and the options
   // as they are they take 5 (Smoothing.NarrowPassageKeepsItsClearance) and 7 or 11
   // (Smoothing.ActiveSetGrowsUntilEveryRowHolds).
@@ -266,6 +266,9 @@ struct SmoothingOptions {
   // Ipopt's tol; it also stops at the first iterate within 10x of it (acceptable_tol, after 1
   // iteration). The smoothing needs no tight optimality: 1e-2 gives the same length reductions
   // on the tidy-up examples as 1e-3 with 3 acceptable iterations, in about 60 % of the iterations.
+  // (Measured with Ipopt's gradient-based scaling, which is off since session 9: for an arm, whose
+  // objective gradients exceed 100, tol now applies to the unscaled problem. The progress stop
+  // above ends most solves before it.)
   double tolerance = 1e-2;
   // A solve that has seen no feasible point (on every row) after this many iterations, and whose
   // constraint violation did not halve over the last 10 iterations, is stopped (the fallbacks
@@ -316,8 +319,9 @@ struct SmoothingResult {
   double time_s = 0.0;  // everything: densification, Ipopt, fallbacks, replay
 };
 
-// The linear solver smoothPath's Ipopt uses for `requested`: SparseLdl only where weave's LDL^T
-// could be registered with Ipopt (MUMPS otherwise, which is not thread-safe).
+// The linear solver smoothPath's Ipopt uses for `requested`: SparseLdl only where Ipopt's "ma27"
+// is weave's LDL^T (MUMPS otherwise, also where a process had loaded HSL's MA27 first; neither
+// is thread-safe).
 SmoothingOptions::KktSolver effectiveKktSolver(SmoothingOptions::KktSolver requested);
 
 // Throws GeometryError for a path with a wrong dof count or non-finite values.
