@@ -891,8 +891,9 @@ namespace {
 // replayed, no certificate. A sample queries only the terms whose lower bound there is below
 // the margin: the last distance queried for the term less how far its points can have moved
 // since (the static speeds), so the answer is the one of querying every term at every sample,
-// up to the distance queries' own rounding (GJK warm-starts from fewer queries) (Panda hanoi5 with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60
-// terms at over a thousand states per motion).
+// up to the distance queries' own rounding (GJK warm-starts from fewer queries). Panda hanoi5
+// with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60 terms at over a
+// thousand states per motion.
 bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m) {
   Eigen::VectorXd lower_m = cappedDistances(m, path.front(), nullptr);
   const double need_m =

@@ -345,9 +345,10 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
   // Each worker (worker 0: this thread) has a scene of its own and takes the next motion of a
   // shared queue, the longest first (the planner's path length, a proxy for the smoothing's
   // cost, in each robot's own units: Panda sussman's two longest motions took 60 % of it, and
-  // fixed turns gave one worker both). Under a tight deadline the short motions are the ones cut. Every motion starts from the same state of its worker (smoothMotion forgets GJK's
-  // warm starts, smoothPath the linear solver's orders), so the plan depends neither on T nor
-  // on which worker smooths what. (MUMPS is not thread-safe.)
+  // fixed turns gave one worker both); under a tight deadline the short motions are the ones
+  // cut. Every motion starts from the same state of its worker (smoothMotion forgets GJK's warm
+  // starts, smoothPath the linear solver's orders), so the plan depends neither on T nor on
+  // which worker smooths what. (MUMPS is not thread-safe.)
   const bool mumps = geometry::effectiveKktSolver(options.smoothing.kkt_solver) ==
                      geometry::SmoothingOptions::KktSolver::Mumps;
   const int workers = mumps ? 1 : std::max(1, std::min(options.smoothing_threads, static_cast<int>(jobs.size())));
