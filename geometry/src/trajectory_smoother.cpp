@@ -893,11 +893,13 @@ namespace {
 // since (the static speeds), so the answer is the one of querying every term at every sample,
 // up to the distance queries' own rounding (GJK warm-starts from fewer queries). Panda hanoi5
 // with --arm-ipopt: this check was 29 % of the smoothing time, querying all 60 terms at over a
-// thousand states per motion.
-bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m) {
-  Eigen::VectorXd lower_m = cappedDistances(m, path.front(), nullptr);
-  const double need_m =
-      std::min({margin_m, 0.5 * minOf(lower_m), 0.5 * minOf(cappedDistances(m, path.back(), nullptr))});
+// thousand states per motion. `samples`, if given, are the waypoints with their distances (all
+// terms, as densify returns them): nothing is queried at a waypoint then.
+bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin_m,
+                        const std::vector<Sample>* samples = nullptr) {
+  auto at = [&](std::size_t i) { return samples ? (*samples)[i].d : cappedDistances(m, path[i], nullptr); };
+  Eigen::VectorXd lower_m = at(0);
+  const double need_m = std::min({margin_m, 0.5 * minOf(lower_m), 0.5 * minOf(at(path.size() - 1))});
   const int K = m.numTerms();
   std::vector<char> wanted(static_cast<std::size_t>(K));
   Eigen::VectorXd drop_m(K);
@@ -908,6 +910,11 @@ bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin
     // of the subtractions below, which is far smaller than the distances' own).
     for (int k = 0; k < K; ++k) drop_m[k] = (1 + 1e-9) * m.pointSpeedBound(k).dot(dq.cwiseAbs()) / pieces;
     for (int p = 1; p <= pieces; ++p) {
+      if (p == pieces && samples) {  // the next waypoint: its distances are known
+        lower_m = (*samples)[i + 1].d;
+        if (minOf(lower_m) < need_m) return false;
+        continue;
+      }
       bool any = false;
       for (int k = 0; k < K; ++k) {
         lower_m[k] -= drop_m[k];
@@ -1097,7 +1104,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       const double length = pathLength(s, W);
       const bool longer = length > warm_length * (1 + 1e-9);
       // Only a warm start that keeps the margin (sampled) makes a longer result worse than it.
-      const bool keeps = longer && keepsMarginSampled(model, warm, o.margin_m);
+      const bool keeps = longer && keepsMarginSampled(model, warm, o.margin_m, &warm_samples);
       const bool detour = !keeps && length > kDetour * warm_length && replayPath(model, warm, replay_step) < 0;
       if (keeps || detour) {
         r.ipopt_longer = true;
