@@ -776,6 +776,8 @@ struct CollisionScene::Impl {
   std::unordered_map<std::string, BodyId> by_name;
   std::set<std::pair<BodyId, BodyId>> allowed;  // explicit allowCollision pairs (a < b)
   mutable SupportHintMap support_hints;          // GJK's starting vertices (pairDistance)
+  mutable std::unordered_map<std::pair<const Object*, const Object*>, gjk::SweptHints, ObjectPairHash>
+      swept_hints;  // the same for swept pairs (sweptBodyDistance)
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager =
       std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
   // Moved objects whose broad-phase leaves are refitted lazily, before the manager's next use
@@ -1035,6 +1037,79 @@ struct CollisionScene::Impl {
     }
     return r;
   }
+
+  // A world box around an object's local bounds at pose X_WO.
+  static Aabb objectBoundsAt(const Object& o, const Isometry3d& X_WO) {
+    const fcl::AABBd& local = o.collisionGeometry()->aabb_local;
+    Aabb box;
+    for (int i = 0; i < 8; ++i)
+      box.extend(X_WO * Vector3d((i & 1) ? local.max_.x() : local.min_.x(), (i & 2) ? local.max_.y() : local.min_.y(),
+                                 (i & 4) ? local.max_.z() : local.min_.z()));
+    return box;
+  }
+
+  // sweptDistance between two bodies, each at poses X0 and X1 of its body frame (one frame F
+  // for both); pairs whose boxes are farther apart than `bound` are skipped.
+  SweptDistanceResult sweptBodyDistance(BodyId ia, const Isometry3d& XA0, const Isometry3d& XA1, BodyId ib,
+                                        const Isometry3d& XB0, const Isometry3d& XB1, double bound) const {
+    const Body &a = bodies[ia], &b = bodies[ib];
+    SweptDistanceResult r;
+    r.a = ia;
+    r.b = ib;
+    auto measured = [](const Body& body, std::size_t i) -> const Object* {
+      return body.hull_proxies[i] ? body.hull_proxies[i].get() : body.objects[i].get();
+    };
+    auto sweptBounds = [&](const Body& body, std::size_t i, const Isometry3d& X0, const Isometry3d& X1) {
+      const Object& o = *measured(body, i);
+      Aabb box = objectBoundsAt(o, X0 * body.X_BO[i]);
+      if (!(X0.matrix().array() == X1.matrix().array()).all()) box.extend(objectBoundsAt(o, X1 * body.X_BO[i]));
+      return box;
+    };
+    std::vector<Aabb> boxes_b;
+    for (std::size_t j = 0; j < b.objects.size(); ++j) boxes_b.push_back(sweptBounds(b, j, XB0, XB1));
+    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+    for (std::size_t i = 0; i < a.objects.size(); ++i) {
+      const Aabb box_a = sweptBounds(a, i, XA0, XA1);
+      for (std::size_t j = 0; j < b.objects.size(); ++j) pairs.emplace_back(aabbGap(box_a, boxes_b[j]), i, j);
+    }
+    std::sort(pairs.begin(), pairs.end());
+    double best = bound;
+    for (const auto& [lower, i, j] : pairs) {
+      if (lower > 0.0 && lower >= best) break;
+      const Object *oa = measured(a, i), *ob = measured(b, j);
+      const gjk::ConvexShape sa = gjk::convexShapeOf(*oa), sb = gjk::convexShapeOf(*ob);
+      if (sa.kind == gjk::ConvexShape::Kind::None || sb.kind == gjk::ConvexShape::Kind::None) {
+        SweptDistanceResult none;
+        none.convex = false;
+        return none;
+      }
+      const Isometry3d Xa0 = XA0 * a.X_BO[i], Xa1 = XA1 * a.X_BO[i], Xb0 = XB0 * b.X_BO[j], Xb1 = XB1 * b.X_BO[j];
+      const gjk::SweptDistance d =
+          gjk::sweptDistance(sa, Xa0, Xa1, sb, Xb0, Xb1, kGjkTolerance, kTouch, &swept_hints[{oa, ob}]);
+      if (!d.separated) {
+        r.separated = false;
+        r.distance_m = 0.0;
+        r.p_a_at = r.p_b_at = {Vector3d::Zero(), Vector3d::Zero()};
+        r.weight_a = r.weight_b = {0.0, 0.0};
+        return r;
+      }
+      if (d.distance_m < r.distance_m) {
+        r.distance_m = d.distance_m;
+        r.p_a_at = d.p_W_a_at;
+        r.p_b_at = d.p_W_b_at;
+        r.weight_a = {d.weight_a0, d.weight_a1};
+        r.weight_b = {d.weight_b0, d.weight_b1};
+        best = std::min(best, d.distance_m);
+      }
+    }
+    return r;
+  }
+
+  // Lower bound of the distance between two boxes (0 when they overlap).
+  static double aabbGap(const Aabb& x, const Aabb& y) {
+    const Vector3d gap = (x.min_m - y.max_m).cwiseMax(y.min_m - x.max_m).cwiseMax(0.0);
+    return gap.norm();
+  }
 };
 
 CollisionScene::CollisionScene() : impl_(std::make_unique<Impl>()) {}
@@ -1281,6 +1356,43 @@ DistanceResult CollisionScene::minDistance(BodyId body, DistanceMode mode, const
     if (d.distance_m < best.distance_m) best = d;
   }
   return best;
+}
+
+SweptDistanceResult CollisionScene::sweptMinDistance(BodyId body, const Isometry3d& X_WB0, const Isometry3d& X_WB1,
+                                                     const std::vector<BodyId>& skip) const {
+  const Body& b = impl_->body(body);
+  SweptDistanceResult best;
+  best.a = body;
+  if (!b.enabled) return best;
+  Aabb swept;
+  for (std::size_t i = 0; i < b.objects.size(); ++i) {
+    const Object& o = b.hull_proxies[i] ? *b.hull_proxies[i] : *b.objects[i];
+    swept.extend(Impl::objectBoundsAt(o, X_WB0 * b.X_BO[i]));
+    swept.extend(Impl::objectBoundsAt(o, X_WB1 * b.X_BO[i]));
+  }
+  std::vector<std::pair<double, BodyId>> candidates;
+  for (BodyId other = 0; other < numBodies(); ++other) {
+    if (other == body || !impl_->bodies[other].enabled || impl_->isAllowed(body, other)) continue;
+    if (impl_->bodies[other].objects.empty() || std::binary_search(skip.begin(), skip.end(), other)) continue;
+    candidates.emplace_back(Impl::aabbGap(swept, bodyBounds(other)), other);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  for (const auto& [lower, other] : candidates) {
+    if (lower > 0.0 && lower >= best.distance_m) break;
+    const Isometry3d& X_WO = impl_->bodies[other].X_WB;
+    SweptDistanceResult d = impl_->sweptBodyDistance(body, X_WB0, X_WB1, other, X_WO, X_WO, best.distance_m);
+    if (!d.convex || !d.separated) return d;
+    if (d.distance_m < best.distance_m) best = d;
+  }
+  return best;
+}
+
+SweptDistanceResult CollisionScene::sweptDistance(BodyId a, const Isometry3d& X_FA0, const Isometry3d& X_FA1, BodyId b,
+                                                  const Isometry3d& X_FB0, const Isometry3d& X_FB1) const {
+  impl_->body(a);
+  impl_->body(b);  // both exist
+  if (a == b) throw GeometryError("CollisionScene::sweptDistance: body '" + bodyName(a) + "' with itself");
+  return impl_->sweptBodyDistance(a, X_FA0, X_FA1, b, X_FB0, X_FB1, std::numeric_limits<double>::infinity());
 }
 
 }  // namespace weave::geometry

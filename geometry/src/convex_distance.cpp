@@ -19,9 +19,11 @@ namespace {
 
 constexpr int kMaxIterations = 128;
 
-// One vertex of the Minkowski difference A - B and the support points it came from.
+// One vertex of the Minkowski difference A - B, the support points it came from, and the pose
+// of each (0 or 1: a swept shape is the convex hull of its two poses).
 struct SimplexVertex {
   Vector3d w, a, b;
+  int pose_a = 0, pose_b = 0;
 };
 
 // The closest point of a simplex (1-4 vertices) to the origin: its barycentric weights over the
@@ -255,20 +257,40 @@ ConvexShape convexShapeOf(const fcl::CollisionObjectd& object) {
   return s;
 }
 
-ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
-                              const Isometry3d& X_WB, double tolerance_m, double touch_m, SupportHints* hints) {
-  SupportHints local;
-  SupportHints& h = hints ? *hints : local;
-  int& hint_a = h.a;
-  int& hint_b = h.b;
-  ConvexDistance out;
+namespace {
+
+// A shape at one pose, or the convex hull of it at two (poses == 2), with a hill-climb hint per pose.
+struct Side {
+  const ConvexShape& shape;
+  std::array<const Isometry3d*, 2> X_WS;
+  int poses;
+  std::array<int*, 2> hint;
+};
+
+// The side's support point in direction d_W, and the pose it belongs to.
+Vector3d supportOf(const Side& side, const Vector3d& d_W, int& pose) {
+  pose = 0;
+  Vector3d best = support(side.shape, *side.X_WS[0], d_W, *side.hint[0]);
+  if (side.poses == 2) {
+    const Vector3d other = support(side.shape, *side.X_WS[1], d_W, *side.hint[1]);
+    if (d_W.dot(other) > d_W.dot(best)) {
+      best = other;
+      pose = 1;
+    }
+  }
+  return best;
+}
+
+SweptDistance gjkDistance(const Side& a, const Side& b, double tolerance_m, double touch_m) {
+  SweptDistance out;
   Simplex s;
   // First vertex: A's support towards B and B's towards A.
-  Vector3d d = X_WB.translation() - X_WA.translation();
+  Vector3d d = b.X_WS[0]->translation() - a.X_WS[0]->translation();
   if (!(d.squaredNorm() > 0)) d = Vector3d::UnitX();
   {
-    const Vector3d pa = support(a, X_WA, d, hint_a), pb = support(b, X_WB, -d, hint_b);
-    s.v[0] = {pa - pb, pa, pb};
+    int ia = 0, ib = 0;
+    const Vector3d pa = supportOf(a, d, ia), pb = supportOf(b, -d, ib);
+    s.v[0] = {pa - pb, pa, pb, ia, ib};
     s.lambda[0] = 1.0;
     s.size = 1;
   }
@@ -281,7 +303,8 @@ ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, cons
   bool converged = false;
   for (int it = 0; it < kMaxIterations; ++it) {
     if (vv <= touch_m * touch_m) return out;  // the cores touch or overlap
-    const Vector3d pa = support(a, X_WA, -v, hint_a), pb = support(b, X_WB, v, hint_b);
+    int ia = 0, ib = 0;
+    const Vector3d pa = supportOf(a, -v, ia), pb = supportOf(b, v, ib);
     const Vector3d w = pa - pb;
     lower = std::max(lower, v.dot(w) / std::sqrt(vv));
     if (vv - v.dot(w) <= tolerance_m * std::sqrt(vv)) {
@@ -292,7 +315,7 @@ ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, cons
     for (int i = 0; i < s.size; ++i) repeated = repeated || (s.v[i].w - w).squaredNorm() <= 1e-24;
     if (repeated) break;
     const Simplex before = s;
-    s.v[s.size++] = {w, pa, pb};
+    s.v[s.size++] = {w, pa, pb, ia, ib};
     if (!s.reduce()) return out;  // the origin is inside: overlapping
     const Vector3d v_new = s.point();
     const double vv_new = v_new.squaredNorm();
@@ -305,21 +328,59 @@ ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, cons
   }
   // A sphere is its centre in GJK (exact, where its curved surface would only converge): the
   // distance between the cores less the radii, witnesses moved onto the spheres.
-  const double ra = a.kind == ConvexShape::Kind::Sphere ? a.radius_m : 0.0;
-  const double rb = b.kind == ConvexShape::Kind::Sphere ? b.radius_m : 0.0;
+  const double ra = a.shape.kind == ConvexShape::Kind::Sphere ? a.shape.radius_m : 0.0;
+  const double rb = b.shape.kind == ConvexShape::Kind::Sphere ? b.shape.radius_m : 0.0;
   const double core = std::sqrt(vv);
   const double core_distance = converged ? core : lower;
   if (core_distance - ra - rb <= touch_m) return out;
   out.separated = true;
   out.distance_m = core_distance - ra - rb;
   for (int i = 0; i < s.size; ++i) {
-    out.p_W_a += s.lambda[i] * s.v[i].a;
-    out.p_W_b += s.lambda[i] * s.v[i].b;
+    out.p_W_a_at[s.v[i].pose_a] += s.lambda[i] * s.v[i].a;
+    out.p_W_b_at[s.v[i].pose_b] += s.lambda[i] * s.v[i].b;
+    (s.v[i].pose_a ? out.weight_a1 : out.weight_a0) += s.lambda[i];
+    (s.v[i].pose_b ? out.weight_b1 : out.weight_b0) += s.lambda[i];
   }
+  out.p_W_a = out.p_W_a_at[0] + out.p_W_a_at[1];
+  out.p_W_b = out.p_W_b_at[0] + out.p_W_b_at[1];
   const Vector3d n_ab = (out.p_W_b - out.p_W_a) / core;  // from A's core to B's
+  // The parts as points of each pose (weight 0: that pose's part is empty, left at zero).
+  for (int pose : {0, 1}) {
+    const double wa = pose ? out.weight_a1 : out.weight_a0, wb = pose ? out.weight_b1 : out.weight_b0;
+    if (wa > 0) out.p_W_a_at[pose] = out.p_W_a_at[pose] / wa + ra * n_ab;
+    if (wb > 0) out.p_W_b_at[pose] = out.p_W_b_at[pose] / wb - rb * n_ab;
+  }
   out.p_W_a += ra * n_ab;
   out.p_W_b -= rb * n_ab;
   return out;
+}
+
+}  // namespace
+
+ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
+                              const Isometry3d& X_WB, double tolerance_m, double touch_m, SupportHints* hints) {
+  SupportHints local;
+  SupportHints& h = hints ? *hints : local;
+  const SweptDistance d = gjkDistance(Side{a, {&X_WA, &X_WA}, 1, {&h.a, &h.a}},
+                                      Side{b, {&X_WB, &X_WB}, 1, {&h.b, &h.b}}, tolerance_m, touch_m);
+  ConvexDistance out;
+  out.separated = d.separated;
+  out.distance_m = d.distance_m;
+  out.p_W_a = d.p_W_a;
+  out.p_W_b = d.p_W_b;
+  return out;
+}
+
+SweptDistance sweptDistance(const ConvexShape& a, const Isometry3d& X_WA0, const Isometry3d& X_WA1,
+                            const ConvexShape& b, const Isometry3d& X_WB0, const Isometry3d& X_WB1,
+                            double tolerance_m, double touch_m, SweptHints* hints) {
+  SweptHints local;
+  SweptHints& h = hints ? *hints : local;
+  // A shape whose two poses are the same is one pose (half the support calls).
+  const int poses_a = (X_WA0.matrix().array() == X_WA1.matrix().array()).all() ? 1 : 2,
+            poses_b = (X_WB0.matrix().array() == X_WB1.matrix().array()).all() ? 1 : 2;
+  return gjkDistance(Side{a, {&X_WA0, &X_WA1}, poses_a, {&h.a0, &h.a1}},
+                     Side{b, {&X_WB0, &X_WB1}, poses_b, {&h.b0, &h.b1}}, tolerance_m, touch_m);
 }
 
 }  // namespace weave::geometry::gjk

@@ -19,6 +19,7 @@
 #include <fcl/geometry/shape/convex.h>
 #include <fcl/narrowphase/collision_object.h>
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -74,5 +75,31 @@ struct SupportHints {
 ConvexDistance convexDistance(const ConvexShape& a, const Isometry3d& X_WA, const ConvexShape& b,
                               const Isometry3d& X_WB, double tolerance_m, double touch_m,
                               SupportHints* hints = nullptr);
+
+// The distance between two swept shapes, each the convex hull of one shape at two poses (pass
+// the same pose twice for a shape that does not move). Every state of a body moving between
+// the poses lies within the hull grown by how far its points leave their chords, so the hull
+// distance less those deviations bounds the distance over the whole motion from below
+// (SceneClearance::segmentBounds). Besides the witness points, the answer splits each into its
+// parts on the two poses: p_W_a = weight_a0 * p_W_a_at[0] + weight_a1 * p_W_a_at[1] (the
+// weights sum to 1; a part of weight 0 is zero), which is what the distance's gradient with
+// respect to each pose needs.
+struct SweptDistance {
+  bool separated = false;  // false: touching or overlapping hulls (below touch_m); nothing else set
+  double distance_m = 0.0;
+  Vector3d p_W_a = Vector3d::Zero(), p_W_b = Vector3d::Zero();
+  double weight_a0 = 0.0, weight_a1 = 0.0, weight_b0 = 0.0, weight_b1 = 0.0;
+  std::array<Vector3d, 2> p_W_a_at{Vector3d::Zero(), Vector3d::Zero()};
+  std::array<Vector3d, 2> p_W_b_at{Vector3d::Zero(), Vector3d::Zero()};
+};
+
+// Hill-climb starting vertices, per shape and pose.
+struct SweptHints {
+  int a0 = 0, a1 = 0, b0 = 0, b1 = 0;
+};
+
+SweptDistance sweptDistance(const ConvexShape& a, const Isometry3d& X_WA0, const Isometry3d& X_WA1,
+                            const ConvexShape& b, const Isometry3d& X_WB0, const Isometry3d& X_WB1,
+                            double tolerance_m, double touch_m, SweptHints* hints = nullptr);
 
 }  // namespace weave::geometry::gjk

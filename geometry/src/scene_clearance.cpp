@@ -2,6 +2,7 @@
 // CollisionScene, with gradients from the witness points, and the point-speed bounds the
 // smoother's clearance certificate uses.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -72,6 +73,37 @@ void ClearanceModel::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
 double ClearanceModel::segmentMotionBound(int body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
   const Eigen::VectorXd L = pointSpeedBoundIn(body, a.cwiseMin(b), a.cwiseMax(b));
   return (L.array() * (b - a).array().abs()).sum();
+}
+
+bool ClearanceModel::sweptDistances(const Eigen::VectorXd&, const Eigen::VectorXd&, const std::vector<char>&,
+                                    Eigen::VectorXd&, Eigen::MatrixXd*, Eigen::MatrixXd*) const {
+  return false;
+}
+
+double ClearanceModel::chordDeviation(int, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const {
+  if (gradient) gradient->setZero(motion.size());
+  return std::numeric_limits<double>::infinity();
+}
+
+void ClearanceModel::segmentBounds(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                                   Eigen::VectorXd& bound, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (!sweptDistances(q0, q1, wanted, bound, G0, G1)) {
+    bound.setConstant(numTerms(), kNone);
+    if (G0) G0->setZero(numTerms(), numDofs());
+    if (G1) G1->setZero(numTerms(), numDofs());
+    return;
+  }
+  const Eigen::VectorXd dq = q1 - q0, motion = dq.cwiseAbs();
+  Eigen::VectorXd g;
+  for (int k = 0; k < numTerms(); ++k) {
+    if (!(bound[k] > kNone) || !std::isfinite(bound[k])) continue;
+    bound[k] -= chordDeviation(k, motion, G0 || G1 ? &g : nullptr);
+    if (!G0 && !G1) continue;
+    const Eigen::VectorXd signed_g = g.cwiseProduct(dq.cwiseSign());  // d rho / d dq
+    if (G0) G0->row(k) += signed_g.transpose();
+    if (G1) G1->row(k) -= signed_g.transpose();
+  }
 }
 
 // ---- SceneClearance ----
@@ -251,6 +283,7 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
       if (!p_L.empty() && r_centre < centre.second) centre = {c_L, r_centre};
     }
     mv.balls_L = {origin, centre};
+    if (planar) mv.planar_reach_m = mv.L[2];
     bodies_.push_back(mv);
   };
   for (BodyId b : scene.robotBodies(robot)) add(b, scene.linkOf(b), &model_.links()[scene.linkOf(b)].collision);
@@ -396,6 +429,165 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
       });
     }
   }
+}
+
+double SceneClearance::bodyChordDeviation(const Moving& mv, std::size_t below, bool with_base,
+                                          const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const {
+  // Joints root first: the planar base's rotation (no revolute joint before it), then the chain
+  // from its root end. U: the motion of the revolute joints so far; after: sum over the joints
+  // at or after j of |dq_l| R_l.
+  struct J {
+    int column;
+    double scale, reach_m;
+    bool prismatic;
+  };
+  std::vector<J> joints;
+  if (with_base && planar_) joints.push_back({2, 1.0, mv.planar_reach_m, false});
+  for (std::size_t i = below; i-- > 0;) {
+    const ChainJoint& c = mv.chain[i];
+    joints.push_back({c.column, c.scale, c.reach_m, c.prismatic});
+  }
+  const std::size_t m = joints.size();
+  std::vector<double> a(m), after(m + 1, 0.0);
+  for (std::size_t j = 0; j < m; ++j) a[j] = joints[j].scale * motion[joints[j].column];
+  for (std::size_t j = m; j-- > 0;) after[j] = after[j + 1] + a[j] * joints[j].reach_m;
+  double bound = 0.0, U = 0.0;
+  std::vector<double> d_a(m, 0.0);  // d bound / d a_j
+  std::vector<double> coef_U(m, 0.0);
+  for (std::size_t j = 0; j < m; ++j) {
+    if (joints[j].prismatic) {
+      bound += a[j] * U;
+      coef_U[j] = a[j];
+      d_a[j] += U;
+    } else {
+      const double R = joints[j].reach_m;
+      bound += a[j] * (2 * U * R + after[j]);
+      coef_U[j] = 2 * a[j] * R;
+      d_a[j] += 2 * U * R + after[j];
+      // after[j] = sum_{l >= j} a_l R_l: a_l's coefficient a_j R_l
+      for (std::size_t l = j; l < m; ++l) d_a[l] += a[j] * joints[l].reach_m;
+    }
+    if (!joints[j].prismatic) U += a[j];
+  }
+  // U at joint j is the sum of a_l over revolute l < j.
+  if (gradient) {
+    for (std::size_t l = 0; l < m; ++l) {
+      if (joints[l].prismatic) continue;
+      for (std::size_t j = l + 1; j < m; ++j) d_a[l] += coef_U[j];
+    }
+    for (std::size_t j = 0; j < m; ++j) (*gradient)[joints[j].column] += 0.125 * d_a[j] * joints[j].scale;
+  }
+  return 0.125 * bound;
+}
+
+double SceneClearance::chordDeviation(int term, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const {
+  if (term < 0 || term >= numTerms())
+    throw GeometryError("SceneClearance::chordDeviation: no clearance term " + std::to_string(term));
+  if (motion.size() != model_.numDofs())
+    throw GeometryError("SceneClearance::chordDeviation: " + std::to_string(motion.size()) + " values for " +
+                        std::to_string(model_.numDofs()) + " dofs");
+  if (gradient) gradient->setZero(model_.numDofs());
+  const TermData& t = terms_[term];
+  if (t.body_b < 0) return bodyChordDeviation(bodies_[t.body_a], t.below_a, true, motion, gradient);
+  return bodyChordDeviation(bodies_[t.body_a], t.below_a, false, motion, gradient) +
+         bodyChordDeviation(bodies_[t.body_b], t.below_b, false, motion, gradient);
+}
+
+bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                                    Eigen::VectorXd& bound, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const {
+  const int n = model_.numDofs();
+  if (wanted.size() != terms_.size() || q0.size() != n || q1.size() != n)
+    throw GeometryError("SceneClearance::sweptDistances: " + std::to_string(wanted.size()) + " flags for " +
+                        std::to_string(terms_.size()) + " terms, or configurations of the wrong size");
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  bound.setConstant(numTerms(), kNone);
+  if (G0) G0->setZero(numTerms(), n);
+  if (G1) G1->setZero(numTerms(), n);
+  // The bodies at both ends (and the floor gaps there), from the scene's own poses.
+  const std::array<const Eigen::VectorXd*, 2> q{&q0, &q1};
+  std::array<std::vector<Isometry3d>, 2> X_WL, X_WB;
+  std::array<std::vector<double>, 2> floor_gap;
+  for (int e : {0, 1}) {
+    scene_.setRobotConfiguration(robot_, *q[e]);
+    X_WL[e] = scene_.robotLinkPoses(robot_);
+    for (const Moving& mv : bodies_) {
+      X_WB[e].push_back(scene_.bodyPose(mv.id));
+      if (has_floor_) floor_gap[e].push_back(floorGap(mv.id));
+    }
+  }
+  for (int k = 0; k < numTerms(); ++k) {
+    if (!wanted[k]) continue;
+    const TermData& t = terms_[k];
+    const Moving& mv = bodies_[t.body_a];
+    SweptDistanceResult r;
+    Isometry3d X_WC0 = Isometry3d::Identity(), X_WC1 = Isometry3d::Identity();
+    if (t.body_b < 0) {
+      r = scene_.sweptMinDistance(mv.id, X_WB[0][t.body_a], X_WB[1][t.body_a], moving_ids_);
+    } else {
+      const Moving& mb = bodies_[t.body_b];
+      if (t.what.common_link >= 0) {
+        X_WC0 = X_WL[0][t.what.common_link];
+        X_WC1 = X_WL[1][t.what.common_link];
+      }
+      r = scene_.sweptDistance(mv.id, X_WC0.inverse() * X_WB[0][t.body_a], X_WC1.inverse() * X_WB[1][t.body_a], mb.id,
+                               X_WC0.inverse() * X_WB[0][t.body_b], X_WC1.inverse() * X_WB[1][t.body_b]);
+    }
+    if (!r.convex || !r.separated) continue;
+    double value = r.distance_m;
+    bool floor = false;
+    if (t.body_b < 0 && has_floor_) {
+      const double gap = std::min(floor_gap[0][t.body_a], floor_gap[1][t.body_a]);
+      if (gap < value) {
+        value = gap;
+        floor = true;
+      }
+    }
+    if (!std::isfinite(value)) {
+      bound[k] = value;  // nothing to measure against: +infinity
+      continue;
+    }
+    bound[k] = value;
+    if (!G0 && !G1) continue;
+    Eigen::RowVectorXd g0 = Eigen::RowVectorXd::Zero(n), g1 = Eigen::RowVectorXd::Zero(n);
+    if (floor) {
+      // The smaller gap's end, by central differences (as distancesOf).
+      const int e = floor_gap[0][t.body_a] <= floor_gap[1][t.body_a] ? 0 : 1;
+      (e == 0 ? g0 : g1) = centralDifferences(*q[e], 1e-6, [&] { return floorGap(mv.id); });
+    } else {
+      // n from b's witness to a's (a moving away along it increases the distance), in F (the
+      // world, or the common link at each end: the parts at end e are turned into the world
+      // with that end's X_WC).
+      const Vector3d p_a = r.weight_a[0] * r.p_a_at[0] + r.weight_a[1] * r.p_a_at[1];
+      const Vector3d p_b = r.weight_b[0] * r.p_b_at[0] + r.weight_b[1] * r.p_b_at[1];
+      Vector3d normal_F = p_a - p_b;
+      const double len = normal_F.norm();
+      if (len > 1e-12) {
+        normal_F /= len;
+        const int link_b = t.body_b >= 0 ? bodies_[t.body_b].link : -1;
+        // Columns of the joints between the common link and the bodies (a pair's distance
+        // depends on no others).
+        Eigen::RowVectorXd mask = Eigen::RowVectorXd::Ones(n);
+        if (t.body_b >= 0) {
+          mask.setZero();
+          for (std::size_t j = 0; j < t.below_a; ++j) mask[mv.chain[j].column] = 1.0;
+          for (std::size_t j = 0; j < t.below_b; ++j) mask[bodies_[t.body_b].chain[j].column] = 1.0;
+        }
+        for (int e : {0, 1}) {
+          const Isometry3d& X_WC = e == 0 ? X_WC0 : X_WC1;
+          const Vector3d n_W = X_WC.linear() * normal_F;
+          Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(n);
+          if (r.weight_a[e] > 0)
+            g += r.weight_a[e] * n_W.transpose() * pointJacobian(*q[e], X_WL[e], mv.link, X_WC * r.p_a_at[e]);
+          if (link_b >= 0 && r.weight_b[e] > 0)
+            g -= r.weight_b[e] * n_W.transpose() * pointJacobian(*q[e], X_WL[e], link_b, X_WC * r.p_b_at[e]);
+          (e == 0 ? g0 : g1) = g.cwiseProduct(mask);
+        }
+      }
+    }
+    if (G0) G0->row(k) = g0;
+    if (G1) G1->row(k) = g1;
+  }
+  return true;
 }
 
 double SceneClearance::floorGapLowerBound(const Moving& mv) const {

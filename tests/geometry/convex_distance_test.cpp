@@ -4,12 +4,14 @@
 // distance apart; pairs GJK calls touching or overlapping must be within the tolerance of
 // touching or colliding for FCL. Random cases are seeded.
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -214,6 +216,105 @@ TEST(ConvexDistance, NearlyParallelFacesKeepABound) {
     EXPECT_LE(d.distance_m, upper + 1e-9) << what;  // the tolerance: ||v|| may stop that far above
     EXPECT_GE(d.distance_m, gap - 2 * half.norm() * tilt - 1e-9) << what;
   }
+}
+
+// The vertices of a polytope or box shape (local frame).
+std::vector<Vector3d> cornersOf(const TestShape& s) {
+  std::vector<Vector3d> out;
+  if (s.geometry->getNodeType() == fcl::GEOM_BOX) {
+    for (int i = 0; i < 8; ++i)
+      out.emplace_back((i & 1) ? s.half_m.x() : -s.half_m.x(), (i & 2) ? s.half_m.y() : -s.half_m.y(),
+                       (i & 4) ? s.half_m.z() : -s.half_m.z());
+  } else {
+    for (const auto& v : static_cast<const gjk::SupportConvex&>(*s.geometry).getVertices()) out.push_back(v);
+  }
+  return out;
+}
+
+// The convex hull of a shape at two poses, as FCL geometry in the world frame: the hull of both
+// vertex sets (polytopes, boxes) or a capsule (a sphere).
+std::shared_ptr<fcl::CollisionGeometryd> sweptReference(const TestShape& s, const Isometry3d& X0, const Isometry3d& X1,
+                                                        Isometry3d* X_WR) {
+  *X_WR = Isometry3d::Identity();
+  if (s.geometry->getNodeType() == fcl::GEOM_SPHERE) {
+    const Vector3d c0 = X0.translation(), c1 = X1.translation();
+    const Vector3d axis = (c1 - c0).normalized();
+    Isometry3d X = Isometry3d::Identity();
+    X.linear() = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis).toRotationMatrix();
+    X.translation() = 0.5 * (c0 + c1);
+    *X_WR = X;
+    return std::make_shared<fcl::Capsuled>(s.radius_m, (c1 - c0).norm());
+  }
+  TriangleMesh points;
+  for (const Vector3d& v : cornersOf(s)) points.vertices_m.push_back(X0 * v);
+  for (const Vector3d& v : cornersOf(s)) points.vertices_m.push_back(X1 * v);
+  points.triangles.push_back({0, 1, 2});  // convexHullOf reads the vertices only
+  const MeshHull h = convexHullOf(points);
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(h.hull.vertices_m.begin(), h.hull.vertices_m.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& t : h.hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<gjk::SupportConvex>(vertices, static_cast<int>(h.hull.triangles.size()), faces);
+}
+
+// Swept shapes (each the hull of one shape at two poses) against FCL on the hulls built
+// explicitly; the witness points split into parts on each pose that lie in the shape there; and
+// the split is the distance's derivative: translating pose 1 of A by a small delta changes the
+// distance by -weight_a1 n . delta (n from A's witness to B's), to first order.
+TEST(ConvexDistance, SweptShapesAgreeWithTheirHullsAndSplitTheWitnesses) {
+  std::vector<TestShape> all;
+  for (const TestShape& s : shapes())
+    if (s.geometry->getNodeType() != fcl::GEOM_CYLINDER) all.push_back(s);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto moved = [&](const Isometry3d& X, double step_m, double turn_rad) {
+    return poseFromXyzRpy({step_m * u(rng), step_m * u(rng), step_m * u(rng)},
+                          {turn_rad * u(rng), turn_rad * u(rng), turn_rad * u(rng)}) * X;
+  };
+  int separated = 0, both_poses = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const TestShape& sa = all[k % all.size()];
+    const TestShape& sb = all[(k / all.size()) % all.size()];
+    const Isometry3d XA0 = randomPose(rng, 0.05), XB0 = randomPose(rng, 0.3);
+    const Isometry3d XA1 = moved(XA0, 0.1, 0.5), XB1 = k % 3 == 0 ? XB0 : moved(XB0, 0.1, 0.5);
+    fcl::CollisionObjectd oa(sa.geometry, XA0), ob(sb.geometry, XB0);
+    const gjk::ConvexShape ga = gjk::convexShapeOf(oa), gb = gjk::convexShapeOf(ob);
+    const gjk::SweptDistance d = gjk::sweptDistance(ga, XA0, XA1, gb, XB0, XB1, 1e-9, 1e-9);
+    Isometry3d X_WRa, X_WRb;
+    fcl::CollisionObjectd ra(sweptReference(sa, XA0, XA1, &X_WRa), X_WRa), rb(sweptReference(sb, XB0, XB1, &X_WRb), X_WRb);
+    const std::string what = "case " + std::to_string(k) + ": " + sa.name + " / " + sb.name;
+    if (!d.separated) {
+      EXPECT_TRUE(fclCollide(ra, rb) || fclDistance(ra, rb) < 1e-7) << what;
+      continue;
+    }
+    ++separated;
+    EXPECT_NEAR(d.distance_m, fclDistance(ra, rb), 1e-6) << what;
+    EXPECT_NEAR((d.p_W_a - d.p_W_b).norm(), d.distance_m, 1e-9) << what;
+    EXPECT_NEAR(d.weight_a0 + d.weight_a1, 1.0, 1e-12) << what;
+    EXPECT_NEAR(d.weight_b0 + d.weight_b1, 1.0, 1e-12) << what;
+    EXPECT_LT((d.weight_a0 * d.p_W_a_at[0] + d.weight_a1 * d.p_W_a_at[1] - d.p_W_a).norm(), 1e-9) << what;
+    EXPECT_LT((d.weight_b0 * d.p_W_b_at[0] + d.weight_b1 * d.p_W_b_at[1] - d.p_W_b).norm(), 1e-9) << what;
+    const std::array<Isometry3d, 2> XA{XA0, XA1}, XB{XB0, XB1};
+    for (int pose : {0, 1}) {
+      if ((pose ? d.weight_a1 : d.weight_a0) > 1e-9) {
+        EXPECT_LE(surfaceResidual(sa, XA[pose].inverse() * d.p_W_a_at[pose]), 1e-7) << what << ", pose " << pose;
+      }
+      if ((pose ? d.weight_b1 : d.weight_b0) > 1e-9) {
+        EXPECT_LE(surfaceResidual(sb, XB[pose].inverse() * d.p_W_b_at[pose]), 1e-7) << what << ", pose " << pose;
+      }
+    }
+    if (d.weight_a0 > 0.1 && d.weight_a1 > 0.1) ++both_poses;
+    if (d.distance_m > 0.01) {
+      const Vector3d n = (d.p_W_b - d.p_W_a) / d.distance_m;
+      const Vector3d delta = 1e-6 * Vector3d(u(rng), u(rng), u(rng));
+      Isometry3d XA1_moved = XA1;
+      XA1_moved.translation() += delta;
+      const gjk::SweptDistance e = gjk::sweptDistance(ga, XA0, XA1_moved, gb, XB0, XB1, 1e-12, 1e-9);
+      ASSERT_TRUE(e.separated) << what;
+      EXPECT_NEAR(e.distance_m - d.distance_m, -d.weight_a1 * n.dot(delta), 1e-8) << what;
+    }
+  }
+  EXPECT_GT(separated, 600);
+  EXPECT_GT(both_poses, 50);  // witnesses on the hull's sides between the poses, not only on one pose
 }
 
 // The hill climb finds the true extreme vertex from any start.

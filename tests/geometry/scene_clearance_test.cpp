@@ -547,5 +547,149 @@ TEST(SceneClearanceSpeed, BadBoxesAreErrors) {
   EXPECT_THROW(c.pointSpeedBoundIn(-1, q, q), GeometryError);
 }
 
+// Per term: the largest distance of a point of each of its bodies (in the term's frame) from its
+// chord while q moves linearly from a to b, added over its bodies.
+std::vector<double> chordDeviations(const RobotModel& model, const std::vector<TermPoints>& terms,
+                                    const Eigen::VectorXd& a, const Eigen::VectorXd& b, int steps = 64) {
+  auto positions = [&](const Eigen::VectorXd& q, std::size_t k, std::size_t m) {
+    const std::vector<Isometry3d> X_WL = model.forwardKinematics(q);
+    const Isometry3d X_FW =
+        terms[k].frame_link >= 0 ? X_WL[terms[k].frame_link].inverse() : Isometry3d(Isometry3d::Identity());
+    std::vector<Vector3d> p;
+    for (const Vector3d& p_L : terms[k].bodies[m].p_L) p.push_back(X_FW * (X_WL[terms[k].bodies[m].link] * p_L));
+    return p;
+  };
+  std::vector<double> out(terms.size(), 0.0);
+  for (std::size_t k = 0; k < terms.size(); ++k)
+    for (std::size_t m = 0; m < terms[k].bodies.size(); ++m) {
+      const std::vector<Vector3d> p0 = positions(a, k, m), p1 = positions(b, k, m);
+      double worst = 0.0;
+      for (int t = 1; t < steps; ++t) {
+        const double s = double(t) / steps;
+        const std::vector<Vector3d> p = positions(a + (b - a) * s, k, m);
+        for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, (p[i] - ((1 - s) * p0[i] + s * p1[i])).norm());
+      }
+      out[k] += worst;
+    }
+  return out;
+}
+
+// chordDeviation bounds how far every point of every term's bodies leaves its chord, on seeded
+// segments of up to 0.6 rad per joint (fixed and planar bases, a held box), and is the sagitta
+// R dq^2 / 8 of the static reach R for one joint turning alone.
+TEST(SceneClearanceSegments, ChordDeviationBoundsEveryPoint) {
+  for (const bool mobile : {false, true}) {
+    Rig rig(mobile ? mobilePanda() : RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+    const int hand = rig.model.linkIndex("panda_hand");
+    rig.attachBox("held", hand, {0.05, 0.06, 0.08}, poseFromXyzRpy({0.0, 0.0, 0.14}, {0.0, 0.0, 0.4}));
+    SceneClearance c(rig.scene, rig.robot, rig.attached);
+    const std::vector<TermPoints> terms = rig.points(c);
+    BoxSampler sampler{rig.model, std::mt19937(mobile ? 23 : 17)};
+    sampler.max_half_rad = 0.3;
+    Eigen::VectorXd lo, hi;
+    int tight = 0;
+    for (int trial = 0; trial < 12; ++trial) {
+      sampler.sample(lo, hi);
+      const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+      const std::vector<double> dev = chordDeviations(rig.model, terms, a, b);
+      for (int k = 0; k < c.numTerms(); ++k) {
+        const double rho = c.chordDeviation(k, (b - a).cwiseAbs());
+        EXPECT_LE(dev[k], rho + 1e-12) << (mobile ? "mobile" : "fixed") << " trial " << trial << " term " << k;
+        tight += dev[k] > 0.3 * rho;
+      }
+    }
+    EXPECT_GT(tight, 0) << "the bound is within 3x of the deviation somewhere";
+    const int arm0 = mobile ? 3 : 0;  // the first arm joint's dof
+    for (int k = 0; k < c.numTerms(); ++k) {
+      if (c.term(k).b >= 0) continue;
+      Eigen::VectorXd dq = Eigen::VectorXd::Zero(c.numDofs());
+      dq[arm0] = 0.4;
+      EXPECT_NEAR(c.chordDeviation(k, dq), 0.125 * c.pointSpeedBound(k)[arm0] * 0.16, 1e-12) << "term " << k;
+    }
+  }
+}
+
+// A Panda arm among boxes, holding one: on seeded segments the bound of every term
+// (segmentBounds) stays below the term's distance at every sampled state of the segment; where
+// the held box moves along the table top (joint 1 turning), it is far above the first-order
+// bound of the ends; and its gradients agree with central differences nearly everywhere.
+TEST(SceneClearanceSegments, SweptBoundHoldsAlongTheSegmentAndHasItsGradients) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  rig.scene.addBody("table", BodyKind::Static, {{Box{{1.2, 1.6, 0.1}}, Isometry3d::Identity()}},
+                    poseFromXyzRpy({0.45, 0.0, -0.05}, {0, 0, 0}));
+  rig.scene.addBody("post", BodyKind::Static, {{Box{{0.06, 0.06, 0.5}}, Isometry3d::Identity()}},
+                    poseFromXyzRpy({0.35, -0.45, 0.25}, {0, 0, 0.3}));
+  rig.scene.addBody("ball", BodyKind::Static, {{Sphere{0.05}, Isometry3d::Identity()}},
+                    poseFromXyzRpy({0.5, 0.35, 0.3}, {0, 0, 0}));
+  Eigen::VectorXd q_hold = rig.model.neutralConfiguration();
+  q_hold[1] = 0.5;  // reaching forward, the hand low over the table
+  q_hold[3] = -2.0;
+  q_hold[5] = 2.5;
+  rig.scene.setRobotConfiguration(rig.robot, q_hold);
+  const int hand = rig.model.linkIndex("panda_hand");
+  rig.attachBox("held", hand, {0.05, 0.05, 0.05}, poseFromXyzRpy({0.0, 0.0, 0.13}, {0.0, 0.0, 0.0}));
+  SceneClearance c(rig.scene, rig.robot, rig.attached);
+  const std::vector<char> all(c.numTerms(), 1);
+  auto minAlong = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    Eigen::VectorXd worst = Eigen::VectorXd::Constant(c.numTerms(), kInf), d;
+    for (int t = 0; t <= 100; ++t) {
+      c.distances(a + (b - a) * (t / 100.0), d, nullptr);
+      worst = worst.cwiseMin(d);
+    }
+    return worst;
+  };
+  BoxSampler sampler{rig.model, std::mt19937(29)};
+  sampler.max_half_rad = 0.2;
+  Eigen::VectorXd lo, hi, bound;
+  int finite = 0, checked = 0, agree = 0;
+  for (int trial = 0; trial < 25; ++trial) {
+    sampler.sample(lo, hi);
+    const Eigen::VectorXd a = sampler.inside(lo, hi), b = sampler.inside(lo, hi);
+    Eigen::MatrixXd G0, G1;
+    c.segmentBounds(a, b, all, bound, &G0, &G1);
+    const Eigen::VectorXd worst = minAlong(a, b);
+    for (int k = 0; k < c.numTerms(); ++k) {
+      if (!std::isfinite(bound[k])) continue;
+      ++finite;
+      EXPECT_LE(bound[k], worst[k] + 1e-9) << "trial " << trial << " term " << k;
+    }
+    if (trial >= 8) continue;
+    for (int e : {0, 1})
+      for (int j = 0; j < c.numDofs(); ++j) {
+        Eigen::VectorXd p = e == 0 ? a : b, m = p, bp, bm;
+        p[j] += 1e-6;
+        m[j] -= 1e-6;
+        c.segmentBounds(e == 0 ? p : a, e == 0 ? b : p, all, bp, nullptr, nullptr);
+        c.segmentBounds(e == 0 ? m : a, e == 0 ? b : m, all, bm, nullptr, nullptr);
+        for (int k = 0; k < c.numTerms(); ++k) {
+          if (!std::isfinite(bound[k]) || !std::isfinite(bp[k]) || !std::isfinite(bm[k]) || bound[k] < 1e-3) continue;
+          const double fd = (bp[k] - bm[k]) / 2e-6, g = (e == 0 ? G0 : G1)(k, j);
+          ++checked;
+          agree += std::abs(g - fd) <= 1e-4 * (1.0 + std::abs(fd));
+        }
+      }
+  }
+  EXPECT_GT(finite, 500);
+  EXPECT_GT(checked, 1000);
+  EXPECT_GE(agree, 0.97 * checked) << agree << " of " << checked;
+
+  // The held box 1-2 cm over the table, joint 1 turning by 0.3 rad.
+  int held = -1;
+  for (int k = 0; k < c.numTerms(); ++k)
+    if (c.term(k).a == rig.attached[0].first && c.term(k).b < 0) held = k;
+  ASSERT_GE(held, 0);
+  Eigen::VectorXd d0, d1;
+  Eigen::VectorXd b = q_hold;
+  b[0] += 0.3;
+  c.distances(q_hold, d0, nullptr);
+  c.distances(b, d1, nullptr);
+  c.segmentBounds(q_hold, b, all, bound, nullptr, nullptr);
+  const double first_order = 0.5 * (d0[held] + d1[held] - c.segmentMotionBound(held, q_hold, b));
+  EXPECT_GT(d0[held], 0.0);
+  EXPECT_LT(first_order, 0.0) << "the first-order bound cannot hold this segment";
+  EXPECT_GT(bound[held], 0.5 * std::min(d0[held], d1[held])) << "d0 " << d0[held] << " d1 " << d1[held];
+  EXPECT_LE(bound[held], minAlong(q_hold, b)[held] + 1e-9);
+}
+
 }  // namespace
 }  // namespace weave::geometry

@@ -21,6 +21,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,6 +77,22 @@ inline constexpr double kRobotHullMaxGap_m = 0.005;
 // the mesh penetrates, continuous, and GJK on one convex piece instead of a BVH traversal (the
 // Panda's link6: 1308 triangles). Collision queries always use the mesh.
 enum class DistanceMode { Exact, HullLowerBound };
+
+// The distance between a body swept from one pose to another, as the convex hull of each of its
+// convex pieces at the two poses, and another body (at one pose, or swept too). Robot link
+// meshes are measured by their hulls (DistanceMode::HullLowerBound). The witness points are
+// split into their parts at each pose: p_a = weight_a[0] p_a_at[0] + weight_a[1] p_a_at[1]
+// (the weights sum to 1; a part of weight 0 is zero), which the gradients with respect to each
+// pose need.
+struct SweptDistanceResult {
+  bool convex = true;     // false: a pair of pieces is not convex (a mesh), nothing else is set
+  bool separated = true;  // false: two swept hulls touch or overlap, distance_m is 0, no witnesses
+  double distance_m = std::numeric_limits<double>::infinity();
+  BodyId a = -1, b = -1;  // b: the nearest body (sweptMinDistance), -1 if none
+  std::array<Vector3d, 2> p_a_at{Vector3d::Zero(), Vector3d::Zero()};
+  std::array<Vector3d, 2> p_b_at{Vector3d::Zero(), Vector3d::Zero()};
+  std::array<double, 2> weight_a{0.0, 0.0}, weight_b{0.0, 0.0};
+};
 
 class CollisionScene {
  public:
@@ -135,6 +153,15 @@ class CollisionScene {
   // out the bodies in `skip` (sorted).
   DistanceResult minDistance(BodyId body, DistanceMode mode = DistanceMode::Exact,
                              const std::vector<BodyId>& skip = {}) const;
+  // minDistance of `body` swept from pose X_WB0 to X_WB1 (its current pose does not matter)
+  // against every other enabled body it may collide with at its current pose, but those in
+  // `skip` (sorted). Witnesses and frames: world.
+  SweptDistanceResult sweptMinDistance(BodyId body, const Isometry3d& X_WB0, const Isometry3d& X_WB1,
+                                       const std::vector<BodyId>& skip = {}) const;
+  // Bodies a and b, each swept between two poses given in one frame F (any: the answer's points
+  // are in it), whatever their current poses; ignores whether the pair is allowed.
+  SweptDistanceResult sweptDistance(BodyId a, const Isometry3d& X_FA0, const Isometry3d& X_FA1, BodyId b,
+                                    const Isometry3d& X_FB0, const Isometry3d& X_FB1) const;
 
  private:
   struct Impl;

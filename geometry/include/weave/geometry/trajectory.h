@@ -92,6 +92,26 @@ class ClearanceModel {
   // zero gradient rows. The default queries every term.
   virtual void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& distance_m,
                            Eigen::MatrixXd* gradients) const;
+  // Swept distances: for each wanted term, the distance between its bodies' pieces swept from
+  // q0 to q1 (the convex hull of each piece at both configurations; for a pair, relative to
+  // the link both hang from), and its gradients with respect to q0 and q1 (numTerms x n each,
+  // optional). Every state of the segment lies within those hulls grown by chordDeviation, so
+  // D - chordDeviation bounds the term's distance over the whole segment from below
+  // (segmentBounds). Where the segment moves bodies along an obstacle rather than towards it,
+  // that is far above the first-order bound of the motion bounds above, which falls with the
+  // segment's length. Terms not wanted, with a piece that is not convex, or whose hulls touch or
+  // overlap: -infinity, zero gradient rows. Returns false (and sets nothing) if the model has no
+  // swept distances; the default.
+  virtual bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                              Eigen::VectorXd& distance_m, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const;
+  // How far any point of term k's bodies (relative to their common link, for a pair) can leave
+  // its chord while q moves linearly by at most motion_j >= 0 in each dof j (meters), and, if
+  // asked, its gradient in `motion` (non-decreasing in every entry). The default: infinity.
+  virtual double chordDeviation(int term, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient = nullptr) const;
+  // sweptDistances less chordDeviation(|q1 - q0|), with gradients: a lower bound of each wanted
+  // term's distance at every configuration of the segment (-infinity where there is none).
+  void segmentBounds(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                     Eigen::VectorXd& bound_m, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const;
   // Plain collision check (no margin) at q, as a validator sees it.
   virtual bool collisionFree(const Eigen::VectorXd& q) const = 0;
   virtual const Eigen::VectorXd& lowerLimits() const = 0;
@@ -145,6 +165,21 @@ class SceneClearance : public ClearanceModel {
   void distances(const Eigen::VectorXd& q, Eigen::VectorXd& distance_m, Eigen::MatrixXd* gradients) const override;
   void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& distance_m,
                    Eigen::MatrixXd* gradients) const override;
+  // Swept pieces by CollisionScene::sweptMinDistance (against the world) and sweptDistance (a
+  // pair, in the frame of its common link). The floor's edges count with the smaller gap of the
+  // two configurations' bounds (a box's extent is linear along a chord).
+  bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                      Eigen::VectorXd& distance_m, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const override;
+  // 1/8 of a bound of the second derivative of every point along the segment (the largest
+  // distance of a C2 curve from its chord):
+  //   sum_j m_j (2 U_j R_j + sum_{l at or after j} m_l R_l)  over the revolute joints j
+  //   sum_j m_j U_j                                          over the prismatic ones
+  // between the body and the root (or the common link), root first, with m the joints'
+  // motions (dofs' motions times the mimic multipliers), U_j the motion of the revolute joints
+  // before j and R the static reaches (pointSpeedBound's terms: R_l = 1 for a prismatic joint).
+  // A single joint turning by m: R m^2 / 8, the sagitta of the arc. A planar base's rotation is
+  // its first revolute joint; its translation bends no chord.
+  double chordDeviation(int term, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient = nullptr) const override;
   bool collisionFree(const Eigen::VectorXd& q) const override;
   const Eigen::VectorXd& lowerLimits() const override;
   const Eigen::VectorXd& upperLimits() const override;
@@ -170,6 +205,7 @@ class SceneClearance : public ClearanceModel {
     // pointSpeedBoundIn: about the link frame's origin, and the smallest found.
     std::vector<std::pair<Vector3d, double>> balls_L;
     std::vector<ChainJoint> chain;  // link first
+    double planar_reach_m = 0.0;               // planar base: the rotation's term of L (dof 2)
   };
   struct TermData {
     Term what;
@@ -195,6 +231,10 @@ class SceneClearance : public ClearanceModel {
   double floorGap(BodyId b) const;  // smallest gap of b's AABB to the floor's edges (x, y)
   // At most floorGap: the gap of the ball of radius_m around the body's origin (no vertices).
   double floorGapLowerBound(const Moving& mv) const;
+  // chordDeviation of one body over its first `below` chain joints (and the planar base's
+  // rotation when `with_base`); adds its gradient in dq to `gradient` if given.
+  double bodyChordDeviation(const Moving& mv, std::size_t below, bool with_base, const Eigen::VectorXd& motion,
+                            Eigen::VectorXd* gradient) const;
 
   CollisionScene& scene_;
   RobotId robot_;
