@@ -1170,11 +1170,13 @@ BodyId CollisionScene::findBody(const std::string& name) const {
   return it == impl_->by_name.end() ? -1 : it->second;
 }
 const Isometry3d& CollisionScene::bodyPose(BodyId body) const { return impl_->body(body).X_WB; }
-Aabb CollisionScene::bodyBounds(BodyId body) const {
+Aabb CollisionScene::bodyBounds(BodyId body) const { return bodyBounds(body, impl_->body(body).X_WB); }
+
+Aabb CollisionScene::bodyBounds(BodyId body, const Isometry3d& X_WB) const {
   const Body& b = impl_->body(body);
   Aabb box;
   for (std::size_t i = 0; i < b.geometries.size(); ++i) {
-    const Isometry3d X_WG = b.X_WB * b.geometries[i].X_BG;
+    const Isometry3d X_WG = X_WB * b.geometries[i].X_BG;
     if (const std::vector<fcl::Vector3d>* points = b.hull_points[i]) {
       for (const fcl::Vector3d& v : *points) box.extend(X_WG * v);
     } else {

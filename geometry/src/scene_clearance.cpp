@@ -434,48 +434,43 @@ void SceneClearance::distancesOf(const Eigen::VectorXd& q, const std::vector<cha
 double SceneClearance::bodyChordDeviation(const Moving& mv, std::size_t below, bool with_base,
                                           const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const {
   // Joints root first: the planar base's rotation (no revolute joint before it), then the chain
-  // from its root end. U: the motion of the revolute joints so far; after: sum over the joints
-  // at or after j of |dq_l| R_l.
+  // from its root end (its entry below - 1 down to 0). With a_j = scale_j motion_j and R'_j the
+  // reach (1 for a prismatic joint), joint j adds a_j (2 U_j R_j + after_j) if revolute and
+  // a_j U_j if prismatic, where U_j sums a over the revolute joints before j and after_j sums
+  // a_l R'_l over l >= j. Its derivative in a_l: the own factor, plus R'_l times the a of the
+  // revolute joints at or before l (through after), plus, for a revolute l, the coefficients of
+  // U of the joints after it (2 a_j R_j, or a_j): prefix and suffix sums, no allocation.
+  const bool base = with_base && planar_;
+  const std::size_t m = below + (base ? 1 : 0);
   struct J {
     int column;
-    double scale, reach_m;
+    double a, reach_m;
     bool prismatic;
   };
-  std::vector<J> joints;
-  if (with_base && planar_) joints.push_back({2, 1.0, mv.planar_reach_m, false});
-  for (std::size_t i = below; i-- > 0;) {
-    const ChainJoint& c = mv.chain[i];
-    joints.push_back({c.column, c.scale, c.reach_m, c.prismatic});
+  auto joint = [&](std::size_t i) {  // root first
+    if (base && i == 0) return J{2, motion[2], mv.planar_reach_m, false};
+    const ChainJoint& c = mv.chain[below - 1 - (i - (base ? 1 : 0))];
+    return J{c.column, c.scale * motion[c.column], c.reach_m, c.prismatic};
+  };
+  double after = 0.0, coef_total = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const J x = joint(i);
+    after += x.a * x.reach_m;
+    coef_total += x.prismatic ? x.a : 2 * x.a * x.reach_m;
   }
-  const std::size_t m = joints.size();
-  std::vector<double> a(m), after(m + 1, 0.0);
-  for (std::size_t j = 0; j < m; ++j) a[j] = joints[j].scale * motion[joints[j].column];
-  for (std::size_t j = m; j-- > 0;) after[j] = after[j + 1] + a[j] * joints[j].reach_m;
-  double bound = 0.0, U = 0.0;
-  std::vector<double> d_a(m, 0.0);  // d bound / d a_j
-  std::vector<double> coef_U(m, 0.0);
-  for (std::size_t j = 0; j < m; ++j) {
-    if (joints[j].prismatic) {
-      bound += a[j] * U;
-      coef_U[j] = a[j];
-      d_a[j] += U;
-    } else {
-      const double R = joints[j].reach_m;
-      bound += a[j] * (2 * U * R + after[j]);
-      coef_U[j] = 2 * a[j] * R;
-      d_a[j] += 2 * U * R + after[j];
-      // after[j] = sum_{l >= j} a_l R_l: a_l's coefficient a_j R_l
-      for (std::size_t l = j; l < m; ++l) d_a[l] += a[j] * joints[l].reach_m;
+  double bound = 0.0, U = 0.0, prefix_rev = 0.0, coef_after = coef_total;
+  for (std::size_t i = 0; i < m; ++i) {
+    const J x = joint(i);
+    const double own = x.prismatic ? U : 2 * U * x.reach_m + after;  // after: sum over l >= i
+    bound += x.a * own;
+    coef_after -= x.prismatic ? x.a : 2 * x.a * x.reach_m;  // now over the joints after i
+    if (!x.prismatic) prefix_rev += x.a;
+    if (gradient) {
+      const double d_a = own + x.reach_m * prefix_rev + (x.prismatic ? 0.0 : coef_after);
+      (*gradient)[x.column] += 0.125 * d_a * (base && i == 0 ? 1.0 : mv.chain[below - 1 - (i - (base ? 1 : 0))].scale);
     }
-    if (!joints[j].prismatic) U += a[j];
-  }
-  // U at joint j is the sum of a_l over revolute l < j.
-  if (gradient) {
-    for (std::size_t l = 0; l < m; ++l) {
-      if (joints[l].prismatic) continue;
-      for (std::size_t j = l + 1; j < m; ++j) d_a[l] += coef_U[j];
-    }
-    for (std::size_t j = 0; j < m; ++j) (*gradient)[joints[j].column] += 0.125 * d_a[j] * joints[j].scale;
+    after -= x.a * x.reach_m;
+    if (!x.prismatic) U += x.a;
   }
   return 0.125 * bound;
 }
@@ -506,15 +501,24 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
   // The bodies at both ends (and the floor gaps there), from the scene's own poses.
   const std::array<const Eigen::VectorXd*, 2> q{&q0, &q1};
   std::array<std::vector<Isometry3d>, 2> X_WL, X_WB;
-  std::array<std::vector<double>, 2> floor_gap;
   for (int e : {0, 1}) {
     scene_.setRobotConfiguration(robot_, *q[e]);
     X_WL[e] = scene_.robotLinkPoses(robot_);
-    for (const Moving& mv : bodies_) {
-      X_WB[e].push_back(scene_.bodyPose(mv.id));
-      if (has_floor_) floor_gap[e].push_back(floorGap(mv.id));
-    }
+    for (const Moving& mv : bodies_) X_WB[e].push_back(scene_.bodyPose(mv.id));
   }
+  // The floor gap of body a's bounds at end e; the gap of its bounding ball first (as
+  // distancesOf): only where that is below `than` are the exact bounds needed.
+  auto floorGapAt = [&](int a, int e, double than) {
+    const Moving& mv = bodies_[a];
+    const Vector3d c = X_WB[e][a].translation();
+    const double r = mv.radius_m;
+    const double ball = std::min({c.x() - r - floor_min_m_.x(), c.y() - r - floor_min_m_.y(),
+                                  floor_max_m_.x() - (c.x() + r), floor_max_m_.y() - (c.y() + r)});
+    if (ball >= than) return ball;
+    const Aabb box = scene_.bodyBounds(mv.id, X_WB[e][a]);
+    return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(),
+                     floor_max_m_.x() - box.max_m.x(), floor_max_m_.y() - box.max_m.y()});
+  };
   for (int k = 0; k < numTerms(); ++k) {
     if (!wanted[k]) continue;
     const TermData& t = terms_[k];
@@ -529,16 +533,21 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
         X_WC0 = X_WL[0][t.what.common_link];
         X_WC1 = X_WL[1][t.what.common_link];
       }
-      r = scene_.sweptDistance(mv.id, X_WC0.inverse() * X_WB[0][t.body_a], X_WC1.inverse() * X_WB[1][t.body_a], mb.id,
-                               X_WC0.inverse() * X_WB[0][t.body_b], X_WC1.inverse() * X_WB[1][t.body_b]);
+      // A body with no joint below the common link does not move in its frame: one pose (the
+      // two would differ by rounding and cost GJK twice the support calls).
+      const Isometry3d XA0 = X_WC0.inverse() * X_WB[0][t.body_a], XB0 = X_WC0.inverse() * X_WB[0][t.body_b];
+      const Isometry3d XA1 = t.below_a ? Isometry3d(X_WC1.inverse() * X_WB[1][t.body_a]) : XA0;
+      const Isometry3d XB1 = t.below_b ? Isometry3d(X_WC1.inverse() * X_WB[1][t.body_b]) : XB0;
+      r = scene_.sweptDistance(mv.id, XA0, XA1, mb.id, XB0, XB1);
     }
     if (!r.convex || !r.separated) continue;
     double value = r.distance_m;
     bool floor = false;
+    std::array<double, 2> gap{0.0, 0.0};
     if (t.body_b < 0 && has_floor_) {
-      const double gap = std::min(floor_gap[0][t.body_a], floor_gap[1][t.body_a]);
-      if (gap < value) {
-        value = gap;
+      gap = {floorGapAt(t.body_a, 0, value), floorGapAt(t.body_a, 1, value)};
+      if (std::min(gap[0], gap[1]) < value) {
+        value = std::min(gap[0], gap[1]);
         floor = true;
       }
     }
@@ -551,7 +560,7 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
     Eigen::RowVectorXd g0 = Eigen::RowVectorXd::Zero(n), g1 = Eigen::RowVectorXd::Zero(n);
     if (floor) {
       // The smaller gap's end, by central differences (as distancesOf).
-      const int e = floor_gap[0][t.body_a] <= floor_gap[1][t.body_a] ? 0 : 1;
+      const int e = gap[0] <= gap[1] ? 0 : 1;
       (e == 0 ? g0 : g1) = centralDifferences(*q[e], 1e-6, [&] { return floorGap(mv.id); });
     } else {
       // n from b's witness to a's (a moving away along it increases the distance), in F (the

@@ -72,6 +72,16 @@ struct Sample {
 
 Sample sample(const ClearanceModel& m, const Eigen::VectorXd& q) { return {q, cappedDistances(m, q, nullptr)}; }
 
+// The model's bounds over the segment a -> b of the terms with wanted[k] (segmentBounds: the
+// swept distance less the chord deviation; -infinity where it has none), capped like the
+// distances.
+Eigen::VectorXd sweptBoundsOf(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                              const std::vector<char>& wanted) {
+  Eigen::VectorXd s;
+  m.segmentBounds(a, b, wanted, s, nullptr, nullptr);
+  return s.cwiseMin(kCap_m);
+}
+
 // Certified clearance of the straight segment a -> b by halving it. Halving a piece never lowers
 // its bound: d(mid) >= d(b) - delta/2 (distance is 1-Lipschitz in the points' positions, and
 // no point moves more than delta/2 along the half), so (d(a) + d(mid) - delta/2) / 2 >=
@@ -88,6 +98,8 @@ Sample sample(const ClearanceModel& m, const Eigen::VectorXd& q) { return {q, ca
 // Per term: a term whose bound on a piece reaches the target is done there (its bound holds on
 // every part of the piece), so a piece's halves carry, and its midpoint queries, only the terms
 // still below it. An arm has dozens of terms (pairs of links) and one or two near the target.
+// A piece's bound is the larger of the first-order one and the model's swept bound
+// (sweptBoundsOf), which only the terms below the target ask for; halving lowers neither.
 double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& b, double enough, double& closest) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const bool test = enough < kInf;
@@ -108,13 +120,27 @@ double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& 
     stack.pop_back();
     const double slack = std::clamp(0.5 * closest, 0.0, 0.5 * kCertifyPiece_m);
     const double target = test ? enough : closest - slack;
-    std::vector<int> open;
-    double open_bound = kInf;
+    std::vector<int> open, below;
+    std::vector<double> bounds;
+    std::fill(wanted.begin(), wanted.end(), 0);
     for (int k : p.terms) {
       const double bound = 0.5 * (p.l.d[k] + p.r.d[k] - m.segmentMotionBound(k, p.l.q, p.r.q));
       if (bound >= target) c = std::min(c, bound);
       else {
-        open.push_back(k);
+        below.push_back(k);
+        bounds.push_back(bound);
+        wanted[k] = 1;
+      }
+    }
+    if (below.empty()) continue;
+    // The swept bound of the piece where the first-order one falls short: either is valid.
+    const Eigen::VectorXd swept = sweptBoundsOf(m, p.l.q, p.r.q, wanted);
+    double open_bound = kInf;
+    for (std::size_t i = 0; i < below.size(); ++i) {
+      const double bound = std::max(bounds[i], swept[below[i]]);
+      if (bound >= target) c = std::min(c, bound);
+      else {
+        open.push_back(below[i]);
         open_bound = std::min(open_bound, bound);
       }
     }
@@ -158,15 +184,26 @@ double certificateVs(const ClearanceModel& m, int k, const Eigen::VectorXd& a, c
 
 // The certificate of every row (segment i, term k) at i * K + k against its `need`
 // (certificateVs: each entry is >= need exactly when the certificate is), from the waypoints'
-// distances.
+// distances; where that first-order certificate is below need, the model's swept bound
+// (sweptBoundsOf) if it is higher. Both are lower bounds of the term over the segment.
 std::vector<double> rowCertificatesOf(const ClearanceModel& m, const std::vector<Sample>& samples,
                                       const std::vector<double>& need) {
   const int K = m.numTerms();
   std::vector<double> out;
-  for (std::size_t i = 0; i + 1 < samples.size(); ++i)
+  std::vector<char> wanted(static_cast<std::size_t>(K));
+  for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
+    bool any = false;
+    for (int k = 0; k < K; ++k) {
+      const std::size_t row = out.size();
+      out.push_back(certificateVs(m, k, samples[i].q, samples[i + 1].q, samples[i].d[k], samples[i + 1].d[k], need[row]));
+      wanted[k] = out.back() < need[row];
+      any = any || wanted[k];
+    }
+    if (!any) continue;
+    const Eigen::VectorXd swept = sweptBoundsOf(m, samples[i].q, samples[i + 1].q, wanted);
     for (int k = 0; k < K; ++k)
-      out.push_back(certificateVs(m, k, samples[i].q, samples[i + 1].q, samples[i].d[k], samples[i + 1].d[k],
-                                  need[out.size()]));
+      if (wanted[k]) out[i * K + k] = std::max(out[i * K + k], swept[k]);
+  }
   return out;
 }
 
@@ -194,15 +231,12 @@ std::vector<double> rowMargins(const Eigen::VectorXd& d_start, const Eigen::Vect
   return out;
 }
 
-// The bound of the NLP's rows for a segment, min_k (d_k(a) + d_k(b) - sum_j L_kj |b_j - a_j|) / 2
-// with the static point speeds L = pointSpeedBound(k) (at least the certificate's, which may use
-// tighter ones over the segment's own configurations).
+// The bound of the NLP's first-order row of term k for a segment, (d_k(a) + d_k(b) - sum_j L_kj
+// |b_j - a_j|) / 2 with the static point speeds L = pointSpeedBound(k) (at least the
+// certificate's, which may use tighter ones over the segment's own configurations).
 double rowBound(const ClearanceModel& m, const Eigen::VectorXd& da, const Eigen::VectorXd& db,
-                const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double c = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < m.numTerms(); ++k)
-    c = std::min(c, 0.5 * (da[k] + db[k] - (m.pointSpeedBound(k).array() * (b - a).array().abs()).sum()));
-  return c;
+                const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k) {
+  return 0.5 * (da[k] + db[k] - (m.pointSpeedBound(k).array() * (b - a).array().abs()).sum());
 }
 
 // Ipopt's path is not used where it is longer than this times a collision-free warm start (the
@@ -235,7 +269,11 @@ struct DistanceMemo {
 // least one clearance row, per dof j a slack t_ij >= |q_{i+1,j} - q_{i,j}| (two linear
 // constraints), so that delta_k = sum_j L_kj t_ij is linear and smooth: |x| itself has a kink
 // where a dof stops moving, on which Ipopt cycles. Constraints: the clearance rows (segment i,
-// term k) of the active set, then the slack rows.
+// term k) of the active set, then the slack rows. A clearance row is first-order, (d_k(q_i) +
+// d_k(q_{i+1}) - sum_j L_kj t_ij) / 2, or swept, D_k(q_i, q_{i+1}) - rho_k(t_i) (trajectory.h),
+// whichever is higher on the warm start; rho_k is a quadratic in the motions, smooth and
+// increasing, so the slacks serve it as they do delta_k. Its curvature is left out of the
+// Hessian, as the distances' is.
 //
 // The active set: a row whose certificate on the warm start exceeds the margin by a wide band
 // cannot bind near it, so it is left out of the NLP (with its segment's slacks, and the distance
@@ -270,13 +308,31 @@ class SmoothingNlp : public Ipopt::TNLP {
     need_.assign(N_, 0);
     terms_at_.assign(N_, std::vector<char>(K_, 0));
     move_of_.assign(static_cast<std::size_t>((N_ - 1) * n_), -1);
+    swept_terms_.assign(N_ - 1, std::vector<char>(K_, 0));
+    row_kind_.assign(static_cast<std::size_t>((N_ - 1) * K_), 0);
+    SD_.resize(N_ - 1);
+    SG0_.resize(N_ - 1);
+    SG1_.resize(N_ - 1);
     int slacks = 0, move_rows = 0;
-    for (int i = 0; i + 1 < N_; ++i)
+    for (int i = 0; i + 1 < N_; ++i) {
+      // Each active row is first-order or swept, whichever bound is higher on the warm start.
+      std::vector<char> wanted(static_cast<std::size_t>(K_), 0);
+      for (int k = 0; k < K_; ++k) wanted[k] = active_[i * K_ + k];
+      const Eigen::VectorXd swept = sweptBoundsOf(m_, q_[i], q_[i + 1], wanted);
       for (int k = 0; k < K_; ++k)
         if (active_[i * K_ + k]) {
           rows_.emplace_back(i, k);
-          need_[i] = need_[i + 1] = 1;
-          terms_at_[i][k] = terms_at_[i + 1][k] = 1;
+          const double first_order = 0.5 * (memo_.d[i][k] + memo_.d[i + 1][k] -
+                                            m_.pointSpeedBound(k).dot((q_[i + 1] - q_[i]).cwiseAbs()));
+          const bool use_swept = swept[k] > first_order;
+          row_kind_[i * K_ + k] = use_swept ? 2 : 1;
+          swept_row_.push_back(use_swept);
+          if (use_swept) {
+            swept_terms_[i][k] = 1;
+          } else {
+            need_[i] = need_[i + 1] = 1;
+            terms_at_[i][k] = terms_at_[i + 1][k] = 1;
+          }
           if (move_of_[i * n_] >= 0) continue;
           for (int j = 0; j < n_; ++j) {
             const double dq = q_[i + 1][j] - q_[i][j];
@@ -287,6 +343,8 @@ class SmoothingNlp : public Ipopt::TNLP {
             moves_.push_back(mv);
           }
         }
+    }
+    fallback_.assign(rows_.size(), 0);
     num_move_rows_ = move_rows;
     D_.resize(N_);
     G_.resize(N_);
@@ -376,6 +434,15 @@ class SmoothingNlp : public Ipopt::TNLP {
     double worst = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < rows_.size(); ++r) {
       const auto [i, k] = rows_[r];
+      if (swept_row_[r] && !fallback_[r]) {
+        // The swept distance less the chord deviation of the segment's motions as the NLP sees
+        // them (slacks >= |dq|, or s dq); the certificate: the actual |dq|.
+        g[r] = SD_[i][k] - m_.chordDeviation(k, motions(i));
+        if (worst >= 0.0)
+          worst = std::min(worst, SD_[i][k] - m_.chordDeviation(k, (q_[i + 1] - q_[i]).cwiseAbs()) -
+                                      row_margin_[i * K_ + k]);
+        continue;
+      }
       const Eigen::VectorXd& L = m_.pointSpeedBound(k);
       double dl = 0.0;
       for (int j = 0; j < n_; ++j) dl += L[j] * motion(moves_[move_of_[i * n_ + j]]);
@@ -420,20 +487,32 @@ class SmoothingNlp : public Ipopt::TNLP {
       }
       ++e;
     };
+    Eigen::VectorXd c(n_);  // d row / d motion_j
     for (std::size_t r = 0; r < rows_.size(); ++r) {
       const auto [i, k] = rows_[r];
       const int row = static_cast<int>(r);
+      const bool swept = swept_row_[r] && !fallback_[r];
       for (int w : {i, i + 1})
         if (interior(w))
-          for (int j = 0; j < n_; ++j) put(row, (w - 1) * n_ + j, values ? 0.5 * G_[w](k, j) : 0.0);
-      const Eigen::VectorXd& L = m_.pointSpeedBound(k);
+          for (int j = 0; j < n_; ++j) {
+            double v = 0.0;
+            if (values) v = swept ? (w == i ? SG0_[i](k, j) : SG1_[i](k, j)) : 0.5 * G_[w](k, j);
+            put(row, (w - 1) * n_ + j, v);
+          }
+      if (values && swept) {
+        m_.chordDeviation(k, motions(i), &c);
+        c = -c;
+      } else if (values) {
+        c = -0.5 * m_.pointSpeedBound(k);
+      }
       for (int j = 0; j < n_; ++j) {
         const Move& mv = moves_[move_of_[i * n_ + j]];
+        const double cj = values ? c[j] : 0.0;
         if (mv.slack >= 0) {
-          put(row, numWaypointVars() + mv.slack, -0.5 * L[j]);
-        } else {  // -0.5 L_kj s (q_{i+1,j} - q_{i,j}); Ipopt sums duplicate entries
-          if (interior(i + 1)) put(row, i * n_ + j, -0.5 * L[j] * mv.sign);
-          if (interior(i)) put(row, (i - 1) * n_ + j, 0.5 * L[j] * mv.sign);
+          put(row, numWaypointVars() + mv.slack, cj);
+        } else {  // c_j s (q_{i+1,j} - q_{i,j}); Ipopt sums duplicate entries
+          if (interior(i + 1)) put(row, i * n_ + j, cj * mv.sign);
+          if (interior(i)) put(row, (i - 1) * n_ + j, -cj * mv.sign);
         }
       }
     }
@@ -470,7 +549,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index, Ipopt::Number, Ipopt::Number inf_pr, Ipopt::Number,
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index, Ipopt::Number obj_value, Ipopt::Number inf_pr, Ipopt::Number,
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     if (Clock::now() >= deadline_) return false;
@@ -478,11 +557,14 @@ class SmoothingNlp : public Ipopt::TNLP {
     // than progress_tol_ (relative) over progress_window_ iterations is stopped and that point is
     // used. On the tidy-up examples the distances' witness points switch between iterations, so
     // Ipopt's own optimality test is rarely met there; the iterations after the objective
-    // flattens move the path by millimetres.
+    // flattens move the path by millimetres. Not while the iterate's own objective is still well
+    // below the best feasible one (an infeasible iterate on its way: a warm start that keeps
+    // every row is feasible at once, and Ipopt's first steps may leave the feasible set).
     best_f_seen_.push_back(best_.empty() ? std::numeric_limits<double>::infinity() : best_f_);
     if (const int it = static_cast<int>(best_f_seen_.size()) - 1;
         progress_window_ > 0 && !best_.empty() && it >= progress_window_ &&
-        best_f_seen_[it - progress_window_] - best_f_ <= progress_tol_ * best_f_) {
+        best_f_seen_[it - progress_window_] - best_f_ <= progress_tol_ * best_f_ &&
+        obj_value >= (1 - progress_tol_) * best_f_) {
       no_progress_ = true;
       return false;
     }
@@ -534,6 +616,12 @@ class SmoothingNlp : public Ipopt::TNLP {
     return mv.slack >= 0 ? t_[mv.slack] : mv.sign * (q_[mv.i + 1][mv.j] - q_[mv.i][mv.j]);
   }
   bool interior(int i) const { return i > 0 && i < N_ - 1; }
+  // motion() of every dof on segment i (a segment with active rows).
+  Eigen::VectorXd motions(int i) const {
+    Eigen::VectorXd m(n_);
+    for (int j = 0; j < n_; ++j) m[j] = motion(moves_[move_of_[i * n_ + j]]);
+    return m;
+  }
 
 
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
@@ -584,9 +672,29 @@ class SmoothingNlp : public Ipopt::TNLP {
         }
     }
     // Only the sign is used: rows the static per-dof sum already clears skip the kinematics.
+    // Swept rows (active, with their distance at this point) by their own certificate; any
+    // other row still short of its margin is given the swept bound too (a segment's in one query).
+    constexpr double kNone = -std::numeric_limits<double>::infinity();
     double worst = std::numeric_limits<double>::infinity();
-    for (int i = 0; i + 1 < N_; ++i)
-      for (int k = 0; k < K_; ++k) worst = std::min(worst, rowWorst(i, k));
+    std::vector<char> retry(static_cast<std::size_t>(K_));
+    for (int i = 0; i + 1 < N_; ++i) {
+      std::vector<double> w(static_cast<std::size_t>(K_));
+      bool any = false;
+      for (int k = 0; k < K_; ++k) {
+        const bool swept = row_kind_[i * K_ + k] == 2 && SD_[i][k] > kNone;
+        w[k] = swept ? SD_[i][k] - m_.chordDeviation(k, (q[i + 1] - q[i]).cwiseAbs()) - row_margin_[i * K_ + k]
+                     : rowWorst(i, k);
+        retry[k] = !swept && w[k] < 0.0;
+        any = any || retry[k];
+      }
+      if (any) {
+        const Eigen::VectorXd b = sweptBoundsOf(m_, q[i], q[i + 1], retry);
+        for (int k = 0; k < K_; ++k)
+          if (retry[k]) w[k] = std::max(w[k], b[k] - row_margin_[i * K_ + k]);
+      }
+      for (int k = 0; k < K_; ++k) worst = std::min(worst, w[k]);
+      if (worst < 0.0) return worst;
+    }
     return worst;
   }
 
@@ -613,6 +721,43 @@ class SmoothingNlp : public Ipopt::TNLP {
     try {
       for (int i = 1; i + 1 < N_; ++i)
         if (need_[i]) D_[i] = cappedDistances(m_, q_[i], &G_[i], &terms_at_[i]);
+      // Swept rows: one query per segment. Where a swept distance is missing (hulls that
+      // touch), the row is first-order at this point: the ends' distances of its term.
+      std::vector<std::vector<char>> extra(N_);
+      for (int i = 0; i + 1 < N_; ++i) {
+        if (std::find(swept_terms_[i].begin(), swept_terms_[i].end(), 1) == swept_terms_[i].end()) continue;
+        m_.sweptDistances(q_[i], q_[i + 1], swept_terms_[i], SD_[i], &SG0_[i], &SG1_[i]);
+        for (int k = 0; k < K_; ++k)
+          if (swept_terms_[i][k] && SD_[i][k] > kCap_m) {
+            SD_[i][k] = kCap_m;
+            SG0_[i].row(k).setZero();
+            SG1_[i].row(k).setZero();
+          }
+      }
+      for (std::size_t r = 0; r < rows_.size(); ++r) {
+        const auto [i, k] = rows_[r];
+        fallback_[r] = swept_row_[r] && !(SD_[i][k] > -std::numeric_limits<double>::infinity());
+        if (!fallback_[r]) continue;
+        for (int w : {i, i + 1}) {
+          if (!interior(w) || (need_[w] && terms_at_[w][k])) continue;
+          extra[w].assign(K_, 0);
+          extra[w][k] = 1;
+        }
+      }
+      for (int w = 1; w + 1 < N_; ++w) {
+        if (extra[w].empty()) continue;
+        Eigen::MatrixXd G;
+        const Eigen::VectorXd d = cappedDistances(m_, q_[w], &G, &extra[w]);
+        if (D_[w].size() != K_) {
+          D_[w] = Eigen::VectorXd::Constant(K_, std::numeric_limits<double>::quiet_NaN());
+          G_[w] = Eigen::MatrixXd::Zero(K_, n_);
+        }
+        for (int k = 0; k < K_; ++k)
+          if (extra[w][k]) {
+            D_[w][k] = d[k];
+            G_[w].row(k) = G.row(k);
+          }
+      }
     } catch (const std::exception& e) {
       error_ = e.what();
       return false;
@@ -657,6 +802,12 @@ class SmoothingNlp : public Ipopt::TNLP {
   std::vector<std::pair<int, int>> rows_;          // the active rows (segment, term), in order
   std::vector<char> need_;                         // waypoint i is needed by an active row
   std::vector<std::vector<char>> terms_at_;        // [i][k]: an active row needs term k at waypoint i
+  std::vector<char> swept_row_;                    // active row r is swept (else first-order)
+  std::vector<char> fallback_;                     // swept row r is first-order at this point (no swept distance)
+  std::vector<char> row_kind_;                     // row (i, k) at i * K + k: 0 inactive, 1 first-order, 2 swept
+  std::vector<std::vector<char>> swept_terms_;     // [i][k]: segment i's swept rows
+  std::vector<Eigen::VectorXd> SD_;                // [i]: segment i's swept distances (its swept rows' terms)
+  std::vector<Eigen::MatrixXd> SG0_, SG1_;         // [i]: their gradients at q_i, q_{i+1}
   std::vector<Move> moves_;                        // (segment, dof) of the segments with active rows
   std::vector<int> move_of_;                       // (i, j) at i * n + j: index in moves_, or -1
   int num_move_rows_ = 0;
@@ -771,8 +922,20 @@ std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const Smo
     if (last) row = std::min(row, end_margin);
     const double ends = std::min(minOf(l.d), minOf(r.d));
     if (!(ends > row)) return false;
-    // The warm start is densified for the NLP's rows.
-    return rowBound(m, l.d, r.d, l.q, r.q) < std::min(2 * o.margin_m, row + 0.5 * (ends - row));
+    // The warm start is densified for the NLP's rows: first-order or swept (SmoothingNlp), each
+    // term by the larger of the two.
+    const double need = std::min(2 * o.margin_m, row + 0.5 * (ends - row));
+    std::vector<char> wanted(static_cast<std::size_t>(m.numTerms()), 0);
+    bool any = false;
+    for (int k = 0; k < m.numTerms(); ++k) {
+      wanted[k] = rowBound(m, l.d, r.d, l.q, r.q, k) < need;
+      any = any || wanted[k];
+    }
+    if (!any) return false;
+    const Eigen::VectorXd swept = sweptBoundsOf(m, l.q, r.q, wanted);
+    for (int k = 0; k < m.numTerms(); ++k)
+      if (wanted[k] && !(swept[k] >= need)) return true;
+    return false;
   };
   Node left = nodes.front();
   // Depth-first halving of each segment, left to right.

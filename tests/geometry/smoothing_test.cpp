@@ -14,6 +14,7 @@
 #include "../../geometry/src/sparse_ldl.h"
 #include "support/clearance_test_util.h"
 #include "weave/geometry/collision_scene.h"
+#include "weave/geometry/robot_model.h"
 #include "weave/geometry/trajectory.h"
 
 namespace weave::geometry {
@@ -159,7 +160,9 @@ TEST(Smoothing, SparseLdlAndMumpsGiveTheSameSolution) {
     EXPECT_EQ(ldl.ipopt_iterations, mumps.ipopt_iterations) << "band " << band;
     ASSERT_EQ(ldl.path.size(), mumps.path.size());
     for (std::size_t i = 0; i < ldl.path.size(); ++i)
-      EXPECT_LT((ldl.path[i] - mumps.path[i]).norm(), 1e-6) << "waypoint " << i << ", band " << band;
+      // The two factorizations round differently: with every row active (band inf) the
+      // solutions differ by a few micrometres (1-4e-6 since the swept rows), 1e-6 before.
+      EXPECT_LT((ldl.path[i] - mumps.path[i]).norm(), 1e-5) << "waypoint " << i << ", band " << band;
     EXPECT_GE(ldl.min_clearance_m, o.margin_m - 1e-4);
   }
 }
@@ -242,10 +245,12 @@ struct NearBlock {
   RobotId robot;
   SceneClearance clearance;
   SmoothingOptions o = planarOptions();
-  const Path path = {xyt(0, 0, 0), xyt(2.0, 0, 0)};
-  explicit NearBlock(double y0_m)
+  const Path path;
+  // The straight path from (0, 0, 0) to (2, 0, theta_end_rad), past a box y0_m to the side.
+  explicit NearBlock(double y0_m, double theta_end_rad = 0.0)
       : robot((addBox(scene, "near_block", 0.8, 1.2, y0_m, 1.0), scene.addRobot(diskRobot()))),
-        clearance(scene, robot) {
+        clearance(scene, robot),
+        path{xyt(0, 0, 0), xyt(2.0, 0, theta_end_rad)} {
     o.margin_m = 0.01;
   }
 };
@@ -261,12 +266,28 @@ TEST(Smoothing, AStraightPathCloserThanTheMarginIsNoClosedForm) {
   EXPECT_GE(sampledClearance(scene, robot, scene.robotBodies(robot), r.path), o.margin_m - 1e-6);
 }
 
-// 12 mm from a box with a 10 mm margin: the straight line keeps the margin, but its certificate
-// (1 cm pieces) cannot prove it. Ipopt could only return a longer path, which would not be
+// 12 mm from a box with a 10 mm margin, moving straight past it: the swept hull of a body that
+// only translates is exactly what it passes through, so the certificate proves the margin and
+// the line is the closed form.
+TEST(Smoothing, AStraightLineTheSweptBoundCertifiesIsTheClosedForm) {
+  NearBlock b(0.212);
+  auto& [scene, robot, clearance, o, path] = b;
+  ASSERT_NEAR(sampledClearance(scene, robot, scene.robotBodies(robot), path), 0.012, 1e-6);
+  EXPECT_NEAR(certifiedClearance(clearance, path), 0.012, 1e-6);
+  const SmoothingResult r = smoothPath(clearance, path, o);
+  EXPECT_EQ(r.status, SmoothingStatus::Smoothed) << r.message;
+  EXPECT_TRUE(r.closed_form);
+  EXPECT_EQ(r.ipopt_iterations, 0);
+  EXPECT_NEAR(r.min_clearance_m, 0.012, 1e-6);
+}
+
+// The same, turning by 1.5 rad on the way: the line keeps the margin, but its certificate
+// cannot prove it (the swept bound is 1/8 R dtheta^2 below the hulls, the first-order one falls
+// with the turn over 1 cm pieces). Ipopt could only return a longer path, which would not be
 // used: the line is kept without Ipopt, as a shortcut, with its certified (smaller) clearance.
 // (Closer than the margin somewhere, Ipopt is still asked: the test above.)
 TEST(Smoothing, AStraightLineThatKeepsTheMarginUncertifiedIsKeptWithoutIpopt) {
-  NearBlock b(0.212);
+  NearBlock b(0.212, 1.5);
   auto& [scene, robot, clearance, o, path] = b;
   ASSERT_NEAR(sampledClearance(scene, robot, scene.robotBodies(robot), path), 0.012, 1e-6);
   ASSERT_LT(certifiedClearance(clearance, path), o.margin_m);
@@ -457,6 +478,7 @@ TEST(Smoothing, SolveStopsWhenTheBestFeasibleIterateStopsImproving) {
   SmoothingOptions o = planarOptions();
   o.margin_m = 0.01;
   o.shortcut_first = false;
+  o.tolerance = 1e-4;         // Ipopt's own tests take a few iterations more
   o.progress_iterations = 0;  // Ipopt's own tests only
   const SmoothingResult full = smoothPath(clearance, path, o);
   ASSERT_EQ(full.status, SmoothingStatus::Smoothed) << full.message;
@@ -474,6 +496,97 @@ TEST(Smoothing, SolveStopsWhenTheBestFeasibleIterateStopsImproving) {
   EXPECT_GE(sampledClearance(p.scene, p.robot, bodies, r.path), o.margin_m - 1e-4);
   EXPECT_GE(r.min_clearance_m, o.margin_m - 1e-4);
   EXPECT_LT(xyLength(r.path), 0.9 * xyLength(path));
+}
+
+// A clearance model that forwards to another but has no swept distances: the first-order rows
+// and certificates only, as before swept distances.
+class FirstOrderOnly : public ClearanceModel {
+ public:
+  explicit FirstOrderOnly(const ClearanceModel& m) : m_(m) {}
+  int numDofs() const override { return m_.numDofs(); }
+  int numTerms() const override { return m_.numTerms(); }
+  const Eigen::VectorXd& pointSpeedBound(int k) const override { return m_.pointSpeedBound(k); }
+  double segmentMotionBound(int k, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override {
+    return m_.segmentMotionBound(k, a, b);
+  }
+  Eigen::VectorXd pointSpeedBoundIn(int k, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const override {
+    return m_.pointSpeedBoundIn(k, lo, hi);
+  }
+  void distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const override {
+    m_.distances(q, d, G);
+  }
+  void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
+                   Eigen::MatrixXd* G) const override {
+    m_.distancesOf(q, wanted, d, G);
+  }
+  bool collisionFree(const Eigen::VectorXd& q) const override { return m_.collisionFree(q); }
+  const Eigen::VectorXd& lowerLimits() const override { return m_.lowerLimits(); }
+  const Eigen::VectorXd& upperLimits() const override { return m_.upperLimits(); }
+
+ private:
+  const ClearanceModel& m_;
+};
+
+// A Panda carrying a box 2-3 cm over a table, its first joint turning by 1.2 rad with a bend in
+// the middle (a planner's corner). The first-order rows fall with the segments' length there
+// (the box moves 20 cm per 0.3 rad of the first joint), so the warm start needs a waypoint every
+// few centimetres; the swept rows (the box's hull over a segment less the chords' sagitta) hold
+// along the table at the full segment length: a third of the waypoints or fewer, and Ipopt's
+// path keeps the margin (certified, and sampled at 1/400 of each segment) and is as short.
+TEST(Smoothing, SweptRowsCarryABoxAlongATableOnFewWaypoints) {
+  const RobotModel panda =
+      RobotModel::fromUrdfFile(WEAVE_SOURCE_DIR "/examples/robots/franka_panda/panda.urdf", BaseType::Fixed,
+                               Isometry3d::Identity());
+  CollisionScene scene;
+  const RobotId robot = scene.addRobot(panda);
+  Eigen::VectorXd q0 = panda.neutralConfiguration();
+  q0[0] = -0.6;
+  q0[1] = 0.5;
+  q0[3] = -2.0;
+  q0[5] = 2.5;
+  scene.setRobotConfiguration(robot, q0);
+  const int hand = panda.linkIndex("panda_hand");
+  const Isometry3d X_WH = panda.forwardKinematics(q0)[hand];
+  const Isometry3d X_WB = X_WH * poseFromXyzRpy({0.0, 0.0, 0.13}, {0.0, 0.0, 0.0});
+  const BodyId box = scene.addBody("held", BodyKind::Movable, {{Box{{0.05, 0.05, 0.05}}, Isometry3d::Identity()}}, X_WB);
+  scene.attach(box, robot, hand);
+  const double top_m = X_WB.translation().z() - 0.025 - 0.025;  // 2.5 cm under the box
+  const BodyId table = scene.addBody("table", BodyKind::Static, {{Box{{1.6, 1.6, 0.1}}, Isometry3d::Identity()}},
+                                     poseFromXyzRpy({0.3, 0.0, top_m - 0.05}, {0, 0, 0}));
+  // The arm stands on the table; the fingers hold the box.
+  scene.allowCollision(table, scene.findBody("panda/panda_link0"));
+  for (const char* finger : {"panda/panda_leftfinger", "panda/panda_rightfinger"})
+    scene.allowCollision(box, scene.findBody(finger));
+  SceneClearance swept(scene, robot, {{box, hand}});
+  const FirstOrderOnly first_order(swept);
+  Eigen::VectorXd q_mid = q0, q1 = q0;
+  q_mid[0] = 0.0;
+  q_mid[6] += 0.3;  // a corner for Ipopt to smooth
+  q1[0] = 0.6;
+  const Path path{q0, q_mid, q1};
+  SmoothingOptions o;
+  o.dof_weights = Eigen::VectorXd::Ones(panda.numDofs());
+  o.replay_step = Eigen::VectorXd::Constant(panda.numDofs(), 0.01);
+  o.margin_m = 0.01;
+  o.shortcut_first = false;  // the corner stays for Ipopt
+  const SmoothingResult a = smoothPath(swept, path, o);
+  const SmoothingResult b = smoothPath(first_order, path, o);
+  ASSERT_EQ(a.status, SmoothingStatus::Smoothed) << a.message;
+  ASSERT_EQ(b.status, SmoothingStatus::Smoothed) << b.message;
+  EXPECT_GT(a.ipopt_iterations, 0);
+  EXPECT_LE(3 * a.waypoints, b.waypoints) << a.waypoints << " against " << b.waypoints;
+  EXPECT_GE(a.min_clearance_m, o.margin_m - 1e-6);
+  EXPECT_LE(a.length_after, a.length_before * (1 + 1e-9));
+  EXPECT_LE(a.length_after, 1.01 * b.length_after);  // 7 waypoints against 49: 1.2018 against 1.2012
+  // Sampled: every 1/400 of each segment.
+  Eigen::VectorXd d;
+  double sampled = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < a.path.size(); ++i)
+    for (int t = 0; t <= 400; ++t) {
+      swept.distances(a.path[i] + (a.path[i + 1] - a.path[i]) * (t / 400.0), d, nullptr);
+      sampled = std::min(sampled, d.minCoeff());
+    }
+  EXPECT_GE(sampled, o.margin_m - 1e-6);
 }
 
 // Ipopt's result is never longer than its warm start. The warm start here is the shortest way

@@ -116,6 +116,7 @@ class CollisionScene {
   BodyId findBody(const std::string& name) const;  // -1 if none
   const Isometry3d& bodyPose(BodyId body) const;
   Aabb bodyBounds(BodyId body) const;  // in the world, at the current pose
+  Aabb bodyBounds(BodyId body, const Isometry3d& X_WB) const;  // at pose X_WB
   // The robot a RobotLink body belongs to (-1 otherwise) and its link index.
   RobotId robotOf(BodyId body) const;
   int linkOf(BodyId body) const;

@@ -21,6 +21,16 @@
 // configurations, pointSpeedBoundIn, replace the speeds over all of them). Distance is 1-Lipschitz in the
 // bodies' point positions, so the left side is a lower bound of term k's distance at every
 // state of the segment, not only at the waypoints: a solution keeps the margin continuously.
+// That first-order row falls with the segment's length even where the bodies move along an
+// obstacle (a held box over a table), which made the warm starts of arms dense (a waypoint every
+// few centimetres of motion near the table). A model with swept distances (sweptDistances, a
+// SceneClearance) offers a second row, second order in the segment's length:
+//              D_k(q_i, q_{i+1}) - rho_k(t_i) >= margin
+// with D_k the distance between the term's pieces swept over the segment (convex hulls of both
+// ends) and rho_k its chordDeviation of the motions t_i >= |q_{i+1} - q_i|. Each active row
+// takes whichever of the two is higher on the warm start (first-order where the swept hulls touch
+// at an iterate); certificates (densification, candidates' checks, certification) take the
+// higher of the two bounds wherever the first-order one falls short.
 // A row touching an end whose own clearance is below twice the margin keeps half of that end's
 // clearance instead (a row's bound is at most the clearance of its ends, so a row at an end
 // closer than the margin could never hold the margin; half of it can, with a short first or last
@@ -269,7 +279,9 @@ struct SmoothingOptions {
   // most max_splits halvings, and none of a piece along which no body point moves more than
   // min_piece_m by the segment bound). 0.02 against 0 (smoothing_bench: 7 Panda examples x 3
   // seeds with --arm-ipopt): 63 % less smoothing time, joint-space cost 624.7 against 633.8 rad,
-  // 12 motions falling back to the shortcut against 18; the tidy-up examples unchanged.
+  // 12 motions falling back to the shortcut against 18; the tidy-up examples unchanged. (Both
+  // with first-order rows only; a piece is now halved only where the swept bound falls short
+  // too, which leaves the Panda motions 2-4x fewer waypoints.)
   double max_segment = 0.3;
   int max_splits = 10;
   double min_piece_m = 0.02;
