@@ -42,6 +42,12 @@ namespace {
 using geometry::Clock;
 
 constexpr double kArmReplayStep_rad = 0.02;  // ValidationOptions::step_rad
+// An arm's warm start for Ipopt: segments of at most this many radians (unit joint weights)
+// before densification. With the swept rows (trajectory.h) 0.5 against 0.3 (21 Panda solves with
+// --arm-ipopt, 2 rounds): 17 % less smoothing time, joint-space cost 622.1 against 622.7 rad;
+// Sussman's median share over 3 seeds 28-29 against 30-32 %, problem2's 36 against 44 %. 0.7
+// was about as good (621.7 rad, 9 % less time).
+constexpr double kArmMaxSegment_rad = 0.5;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -230,6 +236,7 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
       // the replay shortcut follows.
       so.dof_weights = Eigen::VectorXd::Ones(n);
       so.replay_step = step;
+      so.max_segment = kArmMaxSegment_rad;
       out.result = geometry::smoothPath(clearance, middle, so, deadline);
       if (out.result.status == geometry::SmoothingStatus::Original) {
         geometry::SmoothingResult fallback = armShortcut(out.result.message + "; ");
