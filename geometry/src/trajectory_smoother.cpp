@@ -99,7 +99,9 @@ Eigen::VectorXd sweptBoundsOf(const ClearanceModel& m, const Eigen::VectorXd& a,
 // every part of the piece), so a piece's halves carry, and its midpoint queries, only the terms
 // still below it. An arm has dozens of terms (pairs of links) and one or two near the target.
 // A piece's bound is the larger of the first-order one and the model's swept bound
-// (sweptBoundsOf), which only the terms below the target ask for; halving lowers neither.
+// (sweptBoundsOf), which only the terms below the target ask for. Each is a valid bound of its
+// own piece, so any set of pieces still certifies; halving never lowers the first-order bound
+// (the swept one it may lower slightly).
 double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& b, double enough, double& closest) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const bool test = enough < kInf;
@@ -317,7 +319,9 @@ class SmoothingNlp : public Ipopt::TNLP {
     for (int i = 0; i + 1 < N_; ++i) {
       // Each active row is first-order or swept, whichever bound is higher on the warm start.
       std::vector<char> wanted(static_cast<std::size_t>(K_), 0);
-      for (int k = 0; k < K_; ++k) wanted[k] = active_[i * K_ + k];
+      bool any = false;
+      for (int k = 0; k < K_; ++k) any = (wanted[k] = active_[i * K_ + k]) || any;
+      if (!any) continue;
       const Eigen::VectorXd swept = sweptBoundsOf(m_, q_[i], q_[i + 1], wanted);
       for (int k = 0; k < K_; ++k)
         if (active_[i * K_ + k]) {
@@ -624,6 +628,7 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
 
 
+  // q: the loaded point (q_; the swept rows' distances SD_ are its).
   // The smallest certificate less its row's margin over all rows (active or not) at the loaded
   // point (>= 0: feasible), or a value of the same sign; D_ is current (evaluate) at the
   // waypoints the active rows need. The other terms are first bounded from the distances
@@ -740,7 +745,7 @@ class SmoothingNlp : public Ipopt::TNLP {
         if (!fallback_[r]) continue;
         for (int w : {i, i + 1}) {
           if (!interior(w) || (need_[w] && terms_at_[w][k])) continue;
-          extra[w].assign(K_, 0);
+          if (extra[w].empty()) extra[w].assign(K_, 0);  // one query per waypoint for all its rows' terms
           extra[w][k] = 1;
         }
       }
