@@ -509,15 +509,8 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
   // The floor gap of body a's bounds at end e; the gap of its bounding ball first (as
   // distancesOf): only where that is below `than` are the exact bounds needed.
   auto floorGapAt = [&](int a, int e, double than) {
-    const Moving& mv = bodies_[a];
-    const Vector3d c = X_WB[e][a].translation();
-    const double r = mv.radius_m;
-    const double ball = std::min({c.x() - r - floor_min_m_.x(), c.y() - r - floor_min_m_.y(),
-                                  floor_max_m_.x() - (c.x() + r), floor_max_m_.y() - (c.y() + r)});
-    if (ball >= than) return ball;
-    const Aabb box = scene_.bodyBounds(mv.id, X_WB[e][a]);
-    return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(),
-                     floor_max_m_.x() - box.max_m.x(), floor_max_m_.y() - box.max_m.y()});
+    const double ball = floorGapLowerBound(bodies_[a], X_WB[e][a]);
+    return ball >= than ? ball : floorGap(bodies_[a].id, X_WB[e][a]);
   };
   for (int k = 0; k < numTerms(); ++k) {
     if (!wanted[k]) continue;
@@ -600,14 +593,20 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
 }
 
 double SceneClearance::floorGapLowerBound(const Moving& mv) const {
-  const Vector3d c = scene_.bodyPose(mv.id).translation();
+  return floorGapLowerBound(mv, scene_.bodyPose(mv.id));
+}
+
+double SceneClearance::floorGapLowerBound(const Moving& mv, const Isometry3d& X_WB) const {
+  const Vector3d c = X_WB.translation();
   const double r = mv.radius_m;
   return std::min({c.x() - r - floor_min_m_.x(), c.y() - r - floor_min_m_.y(), floor_max_m_.x() - (c.x() + r),
                    floor_max_m_.y() - (c.y() + r)});
 }
 
-double SceneClearance::floorGap(BodyId b) const {
-  const Aabb box = scene_.bodyBounds(b);
+double SceneClearance::floorGap(BodyId b) const { return floorGap(b, scene_.bodyPose(b)); }
+
+double SceneClearance::floorGap(BodyId b, const Isometry3d& X_WB) const {
+  const Aabb box = scene_.bodyBounds(b, X_WB);
   return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(), floor_max_m_.x() - box.max_m.x(),
                    floor_max_m_.y() - box.max_m.y()});
 }

@@ -82,6 +82,21 @@ Eigen::VectorXd sweptBoundsOf(const ClearanceModel& m, const Eigen::VectorXd& a,
   return s.cwiseMin(kCap_m);
 }
 
+// Where bound[k] < need[k] (K entries each), raises bound[k] to the model's swept bound of the
+// segment a -> b if that is higher, with one query for all those terms: both are lower bounds of
+// the term over the segment.
+void raiseBySwept(const ClearanceModel& m, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double* bound,
+                  const double* need) {
+  const int K = m.numTerms();
+  std::vector<char> wanted(static_cast<std::size_t>(K), 0);
+  bool any = false;
+  for (int k = 0; k < K; ++k) any = (wanted[k] = bound[k] < need[k]) || any;
+  if (!any) return;
+  const Eigen::VectorXd swept = sweptBoundsOf(m, a, b, wanted);
+  for (int k = 0; k < K; ++k)
+    if (wanted[k]) bound[k] = std::max(bound[k], swept[k]);
+}
+
 // Certified clearance of the straight segment a -> b by halving it. Halving a piece never lowers
 // its bound: d(mid) >= d(b) - delta/2 (distance is 1-Lipschitz in the points' positions, and
 // no point moves more than delta/2 along the half), so (d(a) + d(mid) - delta/2) / 2 >=
@@ -117,33 +132,23 @@ double segmentClearance(const ClearanceModel& m, const Sample& a, const Sample& 
   stack.push_back({a, b, {}});
   for (int k = 0; k < K; ++k) stack.back().terms.push_back(k);
   std::vector<char> wanted(static_cast<std::size_t>(K));
+  std::vector<double> bounds(static_cast<std::size_t>(K)), targets(static_cast<std::size_t>(K));
   while (!stack.empty()) {
     Piece p = std::move(stack.back());
     stack.pop_back();
     const double slack = std::clamp(0.5 * closest, 0.0, 0.5 * kCertifyPiece_m);
     const double target = test ? enough : closest - slack;
-    std::vector<int> open, below;
-    std::vector<double> bounds;
-    std::fill(wanted.begin(), wanted.end(), 0);
-    for (int k : p.terms) {
-      const double bound = 0.5 * (p.l.d[k] + p.r.d[k] - m.segmentMotionBound(k, p.l.q, p.r.q));
-      if (bound >= target) c = std::min(c, bound);
-      else {
-        below.push_back(k);
-        bounds.push_back(bound);
-        wanted[k] = 1;
-      }
-    }
-    if (below.empty()) continue;
-    // The swept bound of the piece where the first-order one falls short: either is valid.
-    const Eigen::VectorXd swept = sweptBoundsOf(m, p.l.q, p.r.q, wanted);
+    std::fill(bounds.begin(), bounds.end(), kInf);  // terms not on this piece: nothing to raise
+    for (int k : p.terms) bounds[k] = 0.5 * (p.l.d[k] + p.r.d[k] - m.segmentMotionBound(k, p.l.q, p.r.q));
+    std::fill(targets.begin(), targets.end(), target);
+    raiseBySwept(m, p.l.q, p.r.q, bounds.data(), targets.data());
+    std::vector<int> open;
     double open_bound = kInf;
-    for (std::size_t i = 0; i < below.size(); ++i) {
-      const double bound = std::max(bounds[i], swept[below[i]]);
-      if (bound >= target) c = std::min(c, bound);
+    for (int k : p.terms) {
+      if (bounds[k] >= target) c = std::min(c, bounds[k]);
       else {
-        open.push_back(below[i]);
-        open_bound = std::min(open_bound, bound);
+        open.push_back(k);
+        open_bound = std::min(open_bound, bounds[k]);
       }
     }
     if (open.empty()) continue;
@@ -192,19 +197,11 @@ std::vector<double> rowCertificatesOf(const ClearanceModel& m, const std::vector
                                       const std::vector<double>& need) {
   const int K = m.numTerms();
   std::vector<double> out;
-  std::vector<char> wanted(static_cast<std::size_t>(K));
   for (std::size_t i = 0; i + 1 < samples.size(); ++i) {
-    bool any = false;
-    for (int k = 0; k < K; ++k) {
-      const std::size_t row = out.size();
-      out.push_back(certificateVs(m, k, samples[i].q, samples[i + 1].q, samples[i].d[k], samples[i + 1].d[k], need[row]));
-      wanted[k] = out.back() < need[row];
-      any = any || wanted[k];
-    }
-    if (!any) continue;
-    const Eigen::VectorXd swept = sweptBoundsOf(m, samples[i].q, samples[i + 1].q, wanted);
     for (int k = 0; k < K; ++k)
-      if (wanted[k]) out[i * K + k] = std::max(out[i * K + k], swept[k]);
+      out.push_back(certificateVs(m, k, samples[i].q, samples[i + 1].q, samples[i].d[k], samples[i + 1].d[k],
+                                  need[out.size()]));
+    raiseBySwept(m, samples[i].q, samples[i + 1].q, &out[i * K], &need[i * K]);
   }
   return out;
 }
@@ -681,23 +678,16 @@ class SmoothingNlp : public Ipopt::TNLP {
     // other row still short of its margin is given the swept bound too (a segment's in one query).
     constexpr double kNone = -std::numeric_limits<double>::infinity();
     double worst = std::numeric_limits<double>::infinity();
-    std::vector<char> retry(static_cast<std::size_t>(K_));
+    std::vector<double> cert(static_cast<std::size_t>(K_)), need(static_cast<std::size_t>(K_));
     for (int i = 0; i + 1 < N_; ++i) {
-      std::vector<double> w(static_cast<std::size_t>(K_));
-      bool any = false;
       for (int k = 0; k < K_; ++k) {
+        const double margin = row_margin_[i * K_ + k];
         const bool swept = row_kind_[i * K_ + k] == 2 && SD_[i][k] > kNone;
-        w[k] = swept ? SD_[i][k] - m_.chordDeviation(k, (q[i + 1] - q[i]).cwiseAbs()) - row_margin_[i * K_ + k]
-                     : rowWorst(i, k);
-        retry[k] = !swept && w[k] < 0.0;
-        any = any || retry[k];
+        cert[k] = swept ? SD_[i][k] - m_.chordDeviation(k, (q[i + 1] - q[i]).cwiseAbs()) : rowWorst(i, k) + margin;
+        need[k] = swept ? kNone : margin;  // a swept row's certificate is its swept bound already
       }
-      if (any) {
-        const Eigen::VectorXd b = sweptBoundsOf(m_, q[i], q[i + 1], retry);
-        for (int k = 0; k < K_; ++k)
-          if (retry[k]) w[k] = std::max(w[k], b[k] - row_margin_[i * K_ + k]);
-      }
-      for (int k = 0; k < K_; ++k) worst = std::min(worst, w[k]);
+      raiseBySwept(m_, q[i], q[i + 1], cert.data(), need.data());
+      for (int k = 0; k < K_; ++k) worst = std::min(worst, cert[k] - row_margin_[i * K_ + k]);
       if (worst < 0.0) return worst;
     }
     return worst;
@@ -930,17 +920,10 @@ std::vector<Sample> densify(const ClearanceModel& m, const Path& path, const Smo
     // The warm start is densified for the NLP's rows: first-order or swept (SmoothingNlp), each
     // term by the larger of the two.
     const double need = std::min(2 * o.margin_m, row + 0.5 * (ends - row));
-    std::vector<char> wanted(static_cast<std::size_t>(m.numTerms()), 0);
-    bool any = false;
-    for (int k = 0; k < m.numTerms(); ++k) {
-      wanted[k] = rowBound(m, l.d, r.d, l.q, r.q, k) < need;
-      any = any || wanted[k];
-    }
-    if (!any) return false;
-    const Eigen::VectorXd swept = sweptBoundsOf(m, l.q, r.q, wanted);
-    for (int k = 0; k < m.numTerms(); ++k)
-      if (wanted[k] && !(swept[k] >= need)) return true;
-    return false;
+    std::vector<double> bound(static_cast<std::size_t>(m.numTerms())), needs(bound.size(), need);
+    for (int k = 0; k < m.numTerms(); ++k) bound[k] = rowBound(m, l.d, r.d, l.q, r.q, k);
+    raiseBySwept(m, l.q, r.q, bound.data(), needs.data());
+    return std::any_of(bound.begin(), bound.end(), [&](double b) { return !(b >= need); });
   };
   Node left = nodes.front();
   // Depth-first halving of each segment, left to right.

@@ -239,8 +239,10 @@ class SceneClearance : public ClearanceModel {
                                 const Vector3d& p_W) const;
   int linkOfBody(BodyId b) const;  // robot link moving b, -1 if b does not move with the robot
   double floorGap(BodyId b) const;  // smallest gap of b's AABB to the floor's edges (x, y)
+  double floorGap(BodyId b, const Isometry3d& X_WB) const;  // with b at X_WB
   // At most floorGap: the gap of the ball of radius_m around the body's origin (no vertices).
   double floorGapLowerBound(const Moving& mv) const;
+  double floorGapLowerBound(const Moving& mv, const Isometry3d& X_WB) const;  // with the body at X_WB
   // chordDeviation of one body over its first `below` chain joints (and the planar base's
   // rotation when `with_base`); adds its gradient in dq to `gradient` if given.
   double bodyChordDeviation(const Moving& mv, std::size_t below, bool with_base, const Eigen::VectorXd& motion,
