@@ -215,7 +215,7 @@ class SceneClearance : public ClearanceModel {
     // pointSpeedBoundIn: about the link frame's origin, and the smallest found.
     std::vector<std::pair<Vector3d, double>> balls_L;
     std::vector<ChainJoint> chain;  // link first
-    double planar_reach_m = 0.0;               // planar base: the rotation's term of L (dof 2)
+    double planar_reach_m = 0.0;  // planar base: the rotation's term of L (dof 2)
   };
   struct TermData {
     Term what;
@@ -244,7 +244,7 @@ class SceneClearance : public ClearanceModel {
   double floorGapLowerBound(const Moving& mv) const;
   double floorGapLowerBound(const Moving& mv, const Isometry3d& X_WB) const;  // with the body at X_WB
   // chordDeviation of one body over its first `below` chain joints (and the planar base's
-  // rotation when `with_base`); adds its gradient in dq to `gradient` if given.
+  // rotation when `with_base`); adds its gradient in `motion` to `gradient` if given.
   double bodyChordDeviation(const Moving& mv, std::size_t below, bool with_base, const Eigen::VectorXd& motion,
                             Eigen::VectorXd* gradient) const;
 
