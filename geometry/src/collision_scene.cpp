@@ -1372,11 +1372,17 @@ SweptDistanceResult CollisionScene::sweptMinDistance(BodyId body, const Isometry
     swept.extend(Impl::objectBoundsAt(o, X_WB0 * b.X_BO[i]));
     swept.extend(Impl::objectBoundsAt(o, X_WB1 * b.X_BO[i]));
   }
+  // Candidates nearest first by the gap of the swept box to their objects' boxes (kept by the
+  // broad phase at their poses; as minDistance, no walk over a mesh's vertices).
+  const fcl::AABBd swept_box(swept.min_m, swept.max_m);
   std::vector<std::pair<double, BodyId>> candidates;
   for (BodyId other = 0; other < numBodies(); ++other) {
-    if (other == body || !impl_->bodies[other].enabled || impl_->isAllowed(body, other)) continue;
-    if (impl_->bodies[other].objects.empty() || std::binary_search(skip.begin(), skip.end(), other)) continue;
-    candidates.emplace_back(Impl::aabbGap(swept, bodyBounds(other)), other);
+    const Body& o = impl_->bodies[other];
+    if (other == body || !o.enabled || impl_->isAllowed(body, other)) continue;
+    if (o.objects.empty() || std::binary_search(skip.begin(), skip.end(), other)) continue;
+    double lower = std::numeric_limits<double>::infinity();
+    for (const auto& object : o.objects) lower = std::min(lower, swept_box.distance(object->getAABB()));
+    candidates.emplace_back(lower, other);
   }
   std::sort(candidates.begin(), candidates.end());
   for (const auto& [lower, other] : candidates) {
