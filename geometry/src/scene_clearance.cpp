@@ -80,6 +80,8 @@ bool ClearanceModel::sweptDistances(const Eigen::VectorXd&, const Eigen::VectorX
   return false;
 }
 
+double ClearanceModel::termFloor(int, double) const { return -std::numeric_limits<double>::infinity(); }
+
 double ClearanceModel::chordDeviation(int, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const {
   if (gradient) gradient->setZero(motion.size());
   return std::numeric_limits<double>::infinity();
@@ -284,6 +286,7 @@ SceneClearance::SceneClearance(CollisionScene& scene, RobotId robot, std::vector
     }
     mv.balls_L = {origin, centre};
     if (planar) mv.planar_reach_m = mv.L[2];
+    mv.robot_link = geometry_L != nullptr;
     bodies_.push_back(mv);
   };
   for (BodyId b : scene.robotBodies(robot)) add(b, scene.linkOf(b), &model_.links()[scene.linkOf(b)].collision);
@@ -609,6 +612,107 @@ double SceneClearance::floorGap(BodyId b, const Isometry3d& X_WB) const {
   const Aabb box = scene_.bodyBounds(b, X_WB);
   return std::min({box.min_m.x() - floor_min_m_.x(), box.min_m.y() - floor_min_m_.y(), floor_max_m_.x() - box.max_m.x(),
                    floor_max_m_.y() - box.max_m.y()});
+}
+
+// Most dofs a floor is searched over, and most distance queries per search: a pair of the
+// Panda's links two joints apart takes tens to a few hundred at a 3 mm threshold.
+constexpr std::size_t kFloorDofs = 2;
+constexpr int kFloorQueries = 3000;
+
+double SceneClearance::termFloor(int term, double threshold_m) const {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  if (term < 0 || term >= numTerms())
+    throw GeometryError("SceneClearance::termFloor: no clearance term " + std::to_string(term));
+  const TermData& t = terms_[term];
+  const int n = model_.numDofs();
+  // The dofs the term depends on: a pair's joints below its common link; a body's whole chain
+  // against the world (not on a planar base, whose translation has no bounds).
+  std::vector<int> cols;
+  auto addColumns = [&](const Moving& mv, std::size_t below) {
+    for (std::size_t j = 0; j < below; ++j)
+      if (std::find(cols.begin(), cols.end(), mv.chain[j].column) == cols.end()) cols.push_back(mv.chain[j].column);
+  };
+  addColumns(bodies_[t.body_a], t.below_a);
+  if (t.body_b >= 0) addColumns(bodies_[t.body_b], t.below_b);
+  else if (planar_) return kNone;
+  if (cols.size() > kFloorDofs) return kNone;
+  std::sort(cols.begin(), cols.end());
+  const bool cached = t.body_b >= 0 && link_pair_floors_ && bodies_[t.body_a].robot_link && bodies_[t.body_b].robot_link;
+  const std::tuple<BodyId, BodyId, double> key{t.what.a, t.what.b, threshold_m};
+  if (cached)
+    if (auto it = link_pair_floors_->find(key); it != link_pair_floors_->end()) return it->second;
+  // The box of those dofs (a continuous joint: one turn); every other dof at the middle of its
+  // limits (or 0), so that the queries do not depend on where the robot was left.
+  const Eigen::VectorXd &lower = model_.lowerLimits(), &upper = model_.upperLimits();
+  Eigen::VectorXd q(n);
+  for (int d = 0; d < n; ++d)
+    q[d] = std::isfinite(lower[d]) && std::isfinite(upper[d]) ? 0.5 * (lower[d] + upper[d]) : 0.0;
+  struct Box {
+    Eigen::VectorXd lo, hi;  // n entries; equal outside cols
+  };
+  Box all{q, q};
+  for (int c : cols) {
+    bool continuous = false, other = false;  // the dof drives continuous joints only (no mimic)
+    for (const Joint& J : model_.joints()) {
+      if (J.dof != c && J.mimic_dof != c) continue;
+      if (J.type == JointType::Continuous && J.dof == c) continuous = true;
+      else other = true;
+    }
+    continuous = continuous && !other;
+    if (continuous && !std::isfinite(lower[c]) && !std::isfinite(upper[c])) {
+      all.lo[c] = -M_PI;
+      all.hi[c] = M_PI;
+    } else if (std::isfinite(lower[c]) && std::isfinite(upper[c])) {
+      all.lo[c] = lower[c];
+      all.hi[c] = upper[c];
+    } else {
+      return kNone;
+    }
+  }
+  std::vector<char> wanted(terms_.size(), 0);
+  wanted[term] = 1;
+  scene_.forgetDistanceWarmStarts();
+  double floor = std::numeric_limits<double>::infinity();
+  int queries = 0;
+  std::vector<Box> stack{all};
+  Eigen::VectorXd d;
+  while (!stack.empty() && floor > kNone) {
+    Box b = std::move(stack.back());
+    stack.pop_back();
+    const Eigen::VectorXd c = 0.5 * (b.lo + b.hi);
+    distancesOf(c, wanted, d, nullptr);
+    ++queries;
+    if (!(d[term] >= threshold_m)) {
+      floor = kNone;
+      break;
+    }
+    const Eigen::VectorXd L = pointSpeedBoundIn(term, b.lo, b.hi);
+    double drop = 0.0, largest = -1.0;
+    int split = -1;
+    for (int col : cols) {
+      const double x = L[col] * 0.5 * (b.hi[col] - b.lo[col]);
+      drop += x;
+      if (x > largest) {
+        largest = x;
+        split = col;
+      }
+    }
+    if (d[term] - drop >= threshold_m) {
+      floor = std::min(floor, d[term] - drop);
+      continue;
+    }
+    if (queries >= kFloorQueries) {
+      floor = kNone;
+      break;
+    }
+    Box upper_half = b;
+    b.hi[split] = upper_half.lo[split] = c[split];
+    stack.push_back(std::move(upper_half));
+    stack.push_back(std::move(b));
+  }
+  scene_.forgetDistanceWarmStarts();
+  if (cached) (*link_pair_floors_)[key] = floor;
+  return floor;
 }
 
 bool SceneClearance::collisionFree(const Eigen::VectorXd& q) const {

@@ -351,7 +351,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     G_.resize(N_);
     for (int i : {0, N_ - 1}) D_[i] = cappedDistances(m_, q_[i], &G_[i]);
     t_.assign(static_cast<std::size_t>(slacks), 0.0);
-    best_f_ = objective();  // a "best feasible" point must improve on the warm start
+    warm_f_ = objective();  // a "best feasible" point must improve on the warm start
     buildHessian();
   }
 
@@ -464,13 +464,19 @@ class SmoothingNlp : public Ipopt::TNLP {
         g[row] = mv.sign * dq;
       }
     }
-    // Remember the best feasible point seen (iterates and trial points alike), checked on every
-    // row, active or not.
+    // Remember the points feasible on the active rows (iterates and trial points alike) that
+    // improve on the warm start. They are checked on every row only when one is to be used (the
+    // progress stop, bestFeasible), lowest objective first: most solves converge and use none,
+    // and checking each as it came was a sixth of the smoothing time of Panda problem2.
     if (worst >= 0.0) {
       const double f = objective();
-      if (f < best_f_ && fullWorst(q_) >= 0.0) {
-        best_f_ = f;
-        best_ = q_;
+      if (f < warm_f_) {
+        candidates_.push_back({f, q_, callbacks_, 0});
+        if (candidates_.size() > kCandidatesKept) {
+          const auto highest = std::max_element(candidates_.begin(), candidates_.end(),
+                                                [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
+          candidates_.erase(highest);
+        }
       }
     }
     return true;
@@ -561,13 +567,19 @@ class SmoothingNlp : public Ipopt::TNLP {
     // flattens move the path by millimetres. Not while the iterate's own objective is still well
     // below the best feasible one (an infeasible iterate on its way: a warm start that keeps
     // every row is feasible at once, and Ipopt's first steps may leave the feasible set).
-    best_f_seen_.push_back(best_.empty() ? std::numeric_limits<double>::infinity() : best_f_);
-    if (const int it = static_cast<int>(best_f_seen_.size()) - 1;
-        progress_window_ > 0 && !best_.empty() && it >= progress_window_ &&
-        best_f_seen_[it - progress_window_] - best_f_ <= progress_tol_ * best_f_ &&
-        obj_value >= (1 - progress_tol_) * best_f_) {
-      no_progress_ = true;
-      return false;
+    // Candidates not yet checked on every row count as feasible here; the best one is checked
+    // before the solve stops at it, and one that fails is dropped and the test made again.
+    const int it = callbacks_++;
+    while (progress_window_ > 0 && it >= progress_window_) {
+      Candidate* best = bestCandidate(it);
+      const double now = best ? best->f : std::numeric_limits<double>::infinity();
+      const double then = bestObjective(it - progress_window_);
+      if (!std::isfinite(now) || !(then - now <= progress_tol_ * now) || !(obj_value >= (1 - progress_tol_) * now))
+        break;
+      if (best->state == 1 || check(*best)) {
+        no_progress_ = true;
+        return false;
+      }
     }
     // A solve that has seen no feasible point and whose constraint violation has not halved
     // over the last kStallWindow iterations rarely finds one later (tidy-up examples: such
@@ -575,7 +587,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     if (mode == Ipopt::RegularMode && stall_after_ > 0) {
       inf_pr_.push_back(inf_pr);
       const int it = static_cast<int>(inf_pr_.size()) - 1;
-      if (best_.empty() && it >= stall_after_ && it >= kStallWindow) {
+      if (candidates_.empty() && it >= stall_after_ && it >= kStallWindow) {
         const double before = *std::min_element(inf_pr_.begin(), inf_pr_.end() - kStallWindow);
         const double recent = *std::min_element(inf_pr_.end() - kStallWindow, inf_pr_.end());
         if (recent > 0.5 * before) {
@@ -597,14 +609,23 @@ class SmoothingNlp : public Ipopt::TNLP {
 
   Ipopt::SolverReturn status() const { return status_; }
   const Path& solution() const { return solution_; }
-  // The feasible point (certificate >= margin on every row) with the lowest objective seen; empty if none.
-  const Path& bestFeasible() const { return best_; }
+  // The feasible point (certificate >= margin on every row) with the lowest objective seen, of the
+  // kCandidatesKept lowest that were feasible on the active rows; empty if none. Queries the
+  // clearance at those points (call it after the solve).
+  const Path& bestFeasible() {
+    static const Path kNone;
+    for (;;) {
+      Candidate* c = bestCandidate(std::numeric_limits<int>::max());
+      if (!c) return kNone;
+      if (c->state == 1 || check(*c)) return c->q;
+    }
+  }
   const std::string& error() const { return error_; }
   // Stopped early: no feasible point seen and no progress in the constraint violation.
   bool stalled() const { return stalled_; }
   // Stopped at a feasible point: the best feasible objective stopped improving (bestFeasible()).
   bool noProgress() const { return no_progress_; }
-  int callbacks() const { return static_cast<int>(best_f_seen_.size()) - 1; }
+  int callbacks() const { return callbacks_ - 1; }
   int iterationsSeen() const { return static_cast<int>(inf_pr_.size()) - 1; }
 
  private:
@@ -712,6 +733,41 @@ class SmoothingNlp : public Ipopt::TNLP {
   // Distances (and gradients) once per new x, at the waypoints an active row needs.
   bool evaluate(const Ipopt::Number* x, bool new_x) {
     load(x, new_x);
+    return evaluateLoaded();
+  }
+
+  // A point feasible on the active rows, seen before callback `seen_at`; state 0: not checked on
+  // every row yet, 1: checked feasible, -1: checked, not feasible.
+  struct Candidate {
+    double f;
+    Path q;
+    int seen_at;
+    int state;
+  };
+  // The candidate with the lowest objective seen by callback `upto` (inclusive) that is not known
+  // infeasible, or null.
+  Candidate* bestCandidate(int upto) {
+    Candidate* best = nullptr;
+    for (Candidate& c : candidates_)
+      if (c.state >= 0 && c.seen_at <= upto && (!best || c.f < best->f)) best = &c;
+    return best;
+  }
+  double bestObjective(int upto) {
+    const Candidate* c = bestCandidate(upto);
+    return c ? c->f : std::numeric_limits<double>::infinity();
+  }
+  // Checks c on every row (its state becomes 1 or -1); true if feasible. The clearance is
+  // evaluated at c (Ipopt's next call loads its own x, as every callback does, and evaluated_
+  // is left false).
+  bool check(Candidate& c) {
+    q_ = c.q;
+    evaluated_ = false;
+    const bool ok = evaluateLoaded() && fullWorst(q_) >= 0.0;
+    evaluated_ = false;
+    c.state = ok ? 1 : -1;
+    return ok;
+  }
+  bool evaluateLoaded() {
     if (evaluated_) return true;
     try {
       for (int i = 1; i + 1 < N_; ++i)
@@ -808,15 +864,18 @@ class SmoothingNlp : public Ipopt::TNLP {
   int num_move_rows_ = 0;
   bool evaluated_ = false;
   Ipopt::SolverReturn status_ = Ipopt::UNASSIGNED;
-  Path solution_, best_;
+  Path solution_;
+  // Points feasible on the active rows with their objectives below warm_f_: the kCandidatesKept lowest.
+  static constexpr std::size_t kCandidatesKept = 64;
+  std::vector<Candidate> candidates_;
+  double warm_f_ = 0.0;  // the warm start's objective
   int stall_after_ = 0;          // options.stall_iterations
   std::vector<double> inf_pr_;   // Ipopt's constraint violation per iteration (regular mode)
   bool stalled_ = false;
   int progress_window_ = 0;         // options.progress_iterations
   double progress_tol_ = 0.0;       // options.progress_tolerance
-  std::vector<double> best_f_seen_;  // best feasible objective after each iteration (inf: none yet)
+  int callbacks_ = 0;  // intermediate_callback calls so far
   bool no_progress_ = false;
-  double best_f_ = std::numeric_limits<double>::infinity();
   std::string error_;
 };
 
@@ -965,6 +1024,77 @@ const char* toString(SmoothingStatus s) {
   return "";
 }
 
+namespace {
+
+// The terms of `model` listed in `keep` (in that order), as a model of their own: the smoother
+// runs on it without the terms whose floor reaches the margin (smoothPath).
+class TermSubset : public ClearanceModel {
+ public:
+  TermSubset(const ClearanceModel& model, std::vector<int> keep) : m_(model), keep_(std::move(keep)) {}
+  int numDofs() const override { return m_.numDofs(); }
+  int numTerms() const override { return static_cast<int>(keep_.size()); }
+  const Eigen::VectorXd& pointSpeedBound(int k) const override { return m_.pointSpeedBound(keep_[k]); }
+  double segmentMotionBound(int k, const Eigen::VectorXd& a, const Eigen::VectorXd& b) const override {
+    return m_.segmentMotionBound(keep_[k], a, b);
+  }
+  Eigen::VectorXd pointSpeedBoundIn(int k, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) const override {
+    return m_.pointSpeedBoundIn(keep_[k], lo, hi);
+  }
+  void distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const override {
+    distancesOf(q, std::vector<char>(keep_.size(), 1), d, G);
+  }
+  void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
+                   Eigen::MatrixXd* G) const override {
+    m_.distancesOf(q, expand(wanted), full_d_, G ? &full_G0_ : nullptr);
+    select(full_d_, G ? &full_G0_ : nullptr, d, G);
+  }
+  bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                      Eigen::VectorXd& d, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const override {
+    if (!m_.sweptDistances(q0, q1, expand(wanted), full_d_, G0 ? &full_G0_ : nullptr, G1 ? &full_G1_ : nullptr))
+      return false;
+    select(full_d_, G0 ? &full_G0_ : nullptr, d, G0);
+    if (G1) select(full_d_, &full_G1_, d, G1);
+    return true;
+  }
+  double chordDeviation(int k, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const override {
+    return m_.chordDeviation(keep_[k], motion, gradient);
+  }
+  double termFloor(int k, double threshold_m) const override { return m_.termFloor(keep_[k], threshold_m); }
+  bool collisionFree(const Eigen::VectorXd& q) const override { return m_.collisionFree(q); }
+  const Eigen::VectorXd& lowerLimits() const override { return m_.lowerLimits(); }
+  const Eigen::VectorXd& upperLimits() const override { return m_.upperLimits(); }
+
+ private:
+  const std::vector<char>& expand(const std::vector<char>& wanted) const {
+    if (wanted.size() != keep_.size())
+      throw GeometryError("TermSubset: " + std::to_string(wanted.size()) + " flags for " +
+                          std::to_string(keep_.size()) + " terms");
+    full_wanted_.assign(static_cast<std::size_t>(m_.numTerms()), 0);
+    for (std::size_t k = 0; k < keep_.size(); ++k) full_wanted_[keep_[k]] = wanted[k];
+    return full_wanted_;
+  }
+  void select(const Eigen::VectorXd& full_d, const Eigen::MatrixXd* full_G, Eigen::VectorXd& d,
+              Eigen::MatrixXd* G) const {
+    d.resize(numTerms());
+    if (G) G->resize(numTerms(), numDofs());
+    for (int k = 0; k < numTerms(); ++k) {
+      d[k] = full_d[keep_[k]];
+      if (G) G->row(k) = full_G->row(keep_[k]);
+    }
+  }
+
+  const ClearanceModel& m_;
+  std::vector<int> keep_;
+  mutable std::vector<char> full_wanted_;
+  mutable Eigen::VectorXd full_d_;
+  mutable Eigen::MatrixXd full_G0_, full_G1_;
+};
+
+SmoothingResult smoothPathOf(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
+                             Clock::time_point deadline);
+
+}  // namespace
+
 // ---- free functions ----
 
 double pathLength(const Path& path, const Eigen::VectorXd& weights) {
@@ -1086,8 +1216,32 @@ bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin
 
 }  // namespace
 
+// Terms whose floor reaches the margin (ClearanceModel::termFloor) hold on every row wherever the
+// path goes: the smoother runs without them (a Panda's links two joints apart, against each
+// other: about a quarter of the smoothing time), and the clearance it reports is at most the
+// least of their floors.
 SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
                            Clock::time_point deadline) {
+  std::vector<int> keep;
+  double dropped_floor_m = std::numeric_limits<double>::infinity();
+  if (o.margin_m >= 0 && Clock::now() < deadline)
+    for (int k = 0; k < model.numTerms(); ++k) {
+      const double floor_m = model.termFloor(k, o.margin_m);
+      if (floor_m >= o.margin_m) dropped_floor_m = std::min(dropped_floor_m, floor_m);
+      else keep.push_back(k);
+    }
+  if (keep.size() == static_cast<std::size_t>(model.numTerms()) || !std::isfinite(dropped_floor_m))
+    return smoothPathOf(model, input, o, deadline);
+  const TermSubset subset(model, std::move(keep));
+  SmoothingResult r = smoothPathOf(subset, input, o, deadline);
+  r.min_clearance_m = std::min(r.min_clearance_m, dropped_floor_m);
+  return r;
+}
+
+namespace {
+
+SmoothingResult smoothPathOf(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
+                             Clock::time_point deadline) {
   const Clock::time_point t0 = Clock::now();
   const int n = model.numDofs();
   if (input.empty()) throw GeometryError("smoothPath: empty path");
@@ -1284,5 +1438,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   }
   return finish(SmoothingStatus::Original, input, why);
 }
+
+}  // namespace
 
 }  // namespace weave::geometry

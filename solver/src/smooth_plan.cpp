@@ -146,7 +146,9 @@ struct Smoothed {
 
 // Smooths the motion of robot r (planar: a.path, arm: a.joint_path) in the scene as `replay`
 // has it before the motion. Returns nothing when the motion is not smoothed (the reason in m).
-std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, const PlanReplay& replay, int r, int o,
+// floors: the floors of the robots' link pairs found in this scene so far (SceneClearance::termFloor).
+std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, geometry::LinkPairFloors& floors,
+                                     const PlanReplay& replay, int r, int o,
                                      const PlanAction& a, const SolverOptions& options, MotionSmoothing& m,
                                      Clock::time_point deadline) {
   const Robot& robot = problem.robots[r];
@@ -205,6 +207,7 @@ std::optional<Smoothed> smoothMotion(const Problem& problem, ProblemScene& ps, c
   {
     geometry::SceneClearance clearance(scene, robot_id, attached);
     clearance.setFloorBounds(problem.floor_min_m, problem.floor_max_m);
+    clearance.shareLinkPairFloors(&floors);
     const int n = robot.model->numDofs();
     const Eigen::VectorXd step = Eigen::VectorXd::Constant(n, kArmReplayStep_rad);
     // The arm's default: shortcut against the validator's replay (prefix: why Ipopt's result,
@@ -328,7 +331,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
       if (isArmRobot(problem.robots[r])) geometry::allowCoupledFingers(ps.scene, ps.robots[r]);  // as the validator
     return ps;
   };
-  auto smoothJob = [&](ProblemScene& ps, Job& j) {
+  auto smoothJob = [&](ProblemScene& ps, geometry::LinkPairFloors& floors, Job& j) {
     const Clock::time_point t_motion = Clock::now();
     const PlanAction& a = plan.actions[j.action];
     const Robot& robot = problem.robots[j.robot];
@@ -342,7 +345,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
         j.m.status = "skipped";
         j.m.message = "only 3-dof planar footprint robots and URDF robots are smoothed in plans";
       } else {
-        j.smoothed = smoothMotion(problem, ps, *j.before, j.robot, j.object, a, options, j.m, deadline);
+        j.smoothed = smoothMotion(problem, ps, floors, *j.before, j.robot, j.object, a, options, j.m, deadline);
       }
     } catch (...) {
       j.error = std::current_exception();
@@ -364,6 +367,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     // (sharedGeometry), whose bounding boxes building a scene writes. (0.1 ms per scene.)
     std::vector<ProblemScene> scenes;
     for (int w = 0; w < workers; ++w) scenes.push_back(sceneFor());
+    std::vector<geometry::LinkPairFloors> floors(static_cast<std::size_t>(workers));
     std::vector<std::size_t> order(jobs.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
@@ -371,7 +375,7 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     });
     std::atomic<std::size_t> next{0};
     auto runWorker = [&](int w) {
-      for (std::size_t k = next++; k < order.size(); k = next++) smoothJob(scenes[w], jobs[order[k]]);
+      for (std::size_t k = next++; k < order.size(); k = next++) smoothJob(scenes[w], floors[w], jobs[order[k]]);
     };
     std::vector<std::thread> threads;
     try {

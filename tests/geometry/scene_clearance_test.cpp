@@ -691,5 +691,74 @@ TEST(SceneClearanceSegments, SweptBoundHoldsAlongTheSegmentAndHasItsGradients) {
   EXPECT_LE(bound[held], minAlong(q_hold, b)[held] + 1e-9);
 }
 
+// Floors (termFloor) of a Panda among a box under its base: pairs of links two joints apart
+// (distance over two joints) and link 1 against the world (one joint) reach a 3 mm threshold;
+// link 5 and link 7 can touch (no floor), link 2 and link 5 depend on three joints (none sought).
+// Every floor is below the term's distance at 5000 seeded configurations within the limits, does
+// not depend on where the robot was left, and pairs of links are looked up in the shared floors.
+TEST(SceneClearanceFloors, FloorsBoundEveryConfigurationAndPairsAreShared) {
+  Rig rig(RobotModel::fromUrdfFile(kPandaUrdf, BaseType::Fixed, Isometry3d::Identity()));
+  rig.scene.addBody("under", BodyKind::Static, {{Box{{0.6, 0.6, 0.1}}, Isometry3d::Identity()}},
+                    poseFromXyzRpy({0.0, 0.0, -0.06}, {0, 0, 0}));
+  rig.scene.allowCollision(rig.scene.findBody("under"), rig.scene.findBody("panda/panda_link0"));
+  LinkPairFloors shared;
+  SceneClearance c(rig.scene, rig.robot);
+  c.shareLinkPairFloors(&shared);
+  auto link = [&](const char* name) { return rig.model.linkIndex(name); };
+  auto termOf = [&](const char* a, const char* b) {
+    for (int k = 0; k < c.numTerms(); ++k) {
+      const SceneClearance::Term t = c.term(k);
+      if (rig.scene.linkOf(t.a) != link(a)) continue;
+      if (b ? t.b >= 0 && rig.scene.linkOf(t.b) == link(b) : t.b < 0) return k;
+    }
+    ADD_FAILURE() << a << " " << (b ? b : "world");
+    return 0;
+  };
+  constexpr double kThreshold_m = 0.003;
+  const int k02 = termOf("panda_link0", "panda_link2"), k35 = termOf("panda_link3", "panda_link5"),
+            k57 = termOf("panda_link5", "panda_link7"), k25 = termOf("panda_link2", "panda_link5"),
+            k1 = termOf("panda_link1", nullptr), k4 = termOf("panda_link4", nullptr);
+  std::vector<double> floor(c.numTerms());
+  for (int k = 0; k < c.numTerms(); ++k) floor[k] = c.termFloor(k, kThreshold_m);
+  EXPECT_GE(floor[k02], kThreshold_m);
+  EXPECT_GE(floor[k35], kThreshold_m);
+  EXPECT_GE(floor[k1], kThreshold_m);
+  EXPECT_EQ(floor[k57], -kInf);
+  EXPECT_EQ(floor[k25], -kInf);
+  EXPECT_EQ(floor[k4], -kInf);  // four joints
+  int with_floor = 0;
+  for (double f : floor) with_floor += f > -kInf;
+  EXPECT_GE(with_floor, 6);
+
+  std::mt19937 rng(7);
+  const Eigen::VectorXd &lo = c.lowerLimits(), &hi = c.upperLimits();
+  Eigen::VectorXd d, smallest = Eigen::VectorXd::Constant(c.numTerms(), kInf);
+  for (int s = 0; s < 5000; ++s) {
+    Eigen::VectorXd q(lo.size());
+    for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+    c.distances(q, d, nullptr);
+    smallest = smallest.cwiseMin(d);
+  }
+  for (int k = 0; k < c.numTerms(); ++k)
+    if (floor[k] > -kInf) {
+      EXPECT_LE(floor[k], smallest[k]) << "term " << k;
+    }
+  EXPECT_LT(smallest[k57], 0.0) << "link 5 and link 7 overlap somewhere within the limits";
+
+  // The same floors from elsewhere, without the shared ones; pairs of links found in them.
+  SceneClearance fresh(rig.scene, rig.robot);
+  rig.scene.setRobotConfiguration(rig.robot, lo + 0.3 * (hi - lo));
+  for (int k = 0; k < c.numTerms(); ++k) EXPECT_EQ(fresh.termFloor(k, kThreshold_m), floor[k]) << "term " << k;
+  const std::tuple<BodyId, BodyId, double> key{c.term(k02).a, c.term(k02).b, kThreshold_m};
+  ASSERT_EQ(shared.count(key), 1u);
+  EXPECT_EQ(shared.at(key), floor[k02]);
+  EXPECT_EQ(shared.count({c.term(k1).a, -1, kThreshold_m}), 0u) << "terms against the world change with it";
+  shared[key] = 0.25;
+  SceneClearance again(rig.scene, rig.robot);
+  again.shareLinkPairFloors(&shared);
+  EXPECT_EQ(again.termFloor(k02, kThreshold_m), 0.25);
+  EXPECT_THROW(c.termFloor(c.numTerms(), kThreshold_m), GeometryError);
+}
+
 }  // namespace
 }  // namespace weave::geometry

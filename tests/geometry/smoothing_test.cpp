@@ -498,11 +498,10 @@ TEST(Smoothing, SolveStopsWhenTheBestFeasibleIterateStopsImproving) {
   EXPECT_LT(xyLength(r.path), 0.9 * xyLength(path));
 }
 
-// A clearance model that forwards to another but has no swept distances: the first-order rows
-// and certificates only, as before swept distances.
-class FirstOrderOnly : public ClearanceModel {
+// A clearance model that forwards every call to another.
+class Forwarding : public ClearanceModel {
  public:
-  explicit FirstOrderOnly(const ClearanceModel& m) : m_(m) {}
+  explicit Forwarding(const ClearanceModel& m) : m_(m) {}
   int numDofs() const override { return m_.numDofs(); }
   int numTerms() const override { return m_.numTerms(); }
   const Eigen::VectorXd& pointSpeedBound(int k) const override { return m_.pointSpeedBound(k); }
@@ -513,18 +512,98 @@ class FirstOrderOnly : public ClearanceModel {
     return m_.pointSpeedBoundIn(k, lo, hi);
   }
   void distances(const Eigen::VectorXd& q, Eigen::VectorXd& d, Eigen::MatrixXd* G) const override {
-    m_.distances(q, d, G);
+    distancesOf(q, std::vector<char>(static_cast<std::size_t>(numTerms()), 1), d, G);
   }
   void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
                    Eigen::MatrixXd* G) const override {
     m_.distancesOf(q, wanted, d, G);
   }
+  bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                      Eigen::VectorXd& d, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const override {
+    return m_.sweptDistances(q0, q1, wanted, d, G0, G1);
+  }
+  double chordDeviation(int k, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const override {
+    return m_.chordDeviation(k, motion, gradient);
+  }
+  double termFloor(int k, double threshold_m) const override { return m_.termFloor(k, threshold_m); }
   bool collisionFree(const Eigen::VectorXd& q) const override { return m_.collisionFree(q); }
   const Eigen::VectorXd& lowerLimits() const override { return m_.lowerLimits(); }
   const Eigen::VectorXd& upperLimits() const override { return m_.upperLimits(); }
 
  private:
   const ClearanceModel& m_;
+};
+
+// A clearance model that forwards to another but has no swept distances and no floors: the
+// first-order rows and certificates only, as before swept distances.
+class FirstOrderOnly : public Forwarding {
+ public:
+  using Forwarding::Forwarding;
+  bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                      Eigen::VectorXd& d, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const override {
+    return ClearanceModel::sweptDistances(q0, q1, wanted, d, G0, G1);
+  }
+  double chordDeviation(int k, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient) const override {
+    return ClearanceModel::chordDeviation(k, motion, gradient);
+  }
+  double termFloor(int k, double threshold_m) const override { return ClearanceModel::termFloor(k, threshold_m); }
+};
+
+// The least distance of every term of m at `per_segment` + 1 evenly spaced states of each segment.
+double sampledTermClearance(const ClearanceModel& m, const Path& path, int per_segment) {
+  Eigen::VectorXd d;
+  double sampled = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    for (int t = 0; t <= per_segment; ++t) {
+      m.distances(path[i] + (path[i + 1] - path[i]) * (t / static_cast<double>(per_segment)), d, nullptr);
+      sampled = std::min(sampled, d.minCoeff());
+    }
+  return sampled;
+}
+
+// A Panda carrying a box 2-3 cm over a table (the fingers hold it; the arm stands on the
+// table), and a path with its first joint turning by 1.2 rad with a bend in the middle.
+struct PandaOverTable {
+  RobotModel panda = RobotModel::fromUrdfFile(WEAVE_SOURCE_DIR "/examples/robots/franka_panda/panda.urdf",
+                                              BaseType::Fixed, Isometry3d::Identity());
+  CollisionScene scene;
+  RobotId robot = scene.addRobot(panda);
+  int hand = panda.linkIndex("panda_hand");
+  Eigen::VectorXd q0 = panda.neutralConfiguration();
+  BodyId box = -1;
+
+  PandaOverTable() {
+    q0[0] = -0.6;
+    q0[1] = 0.5;
+    q0[3] = -2.0;
+    q0[5] = 2.5;
+    scene.setRobotConfiguration(robot, q0);
+    const Isometry3d X_WH = panda.forwardKinematics(q0)[hand];
+    const Isometry3d X_WB = X_WH * poseFromXyzRpy({0.0, 0.0, 0.13}, {0.0, 0.0, 0.0});
+    box = scene.addBody("held", BodyKind::Movable, {{Box{{0.05, 0.05, 0.05}}, Isometry3d::Identity()}}, X_WB);
+    scene.attach(box, robot, hand);
+    const double top_m = X_WB.translation().z() - 0.025 - 0.025;  // 2.5 cm under the box
+    const BodyId table = scene.addBody("table", BodyKind::Static, {{Box{{1.6, 1.6, 0.1}}, Isometry3d::Identity()}},
+                                       poseFromXyzRpy({0.3, 0.0, top_m - 0.05}, {0, 0, 0}));
+    scene.allowCollision(table, scene.findBody("panda/panda_link0"));
+    for (const char* finger : {"panda/panda_leftfinger", "panda/panda_rightfinger"})
+      scene.allowCollision(box, scene.findBody(finger));
+  }
+  Path path() const {
+    Eigen::VectorXd q_mid = q0, q1 = q0;
+    q_mid[0] = 0.0;
+    q_mid[6] += 0.3;  // a corner for Ipopt to smooth
+    q1[0] = 0.6;
+    return {q0, q_mid, q1};
+  }
+  SmoothingOptions options() const {
+    SmoothingOptions o;
+    o.dof_weights = Eigen::VectorXd::Ones(panda.numDofs());
+    o.replay_step = Eigen::VectorXd::Constant(panda.numDofs(), 0.01);
+    o.margin_m = 0.01;
+    o.shortcut_first = false;  // the corner stays for Ipopt
+    return o;
+  }
 };
 
 // A Panda carrying a box 2-3 cm over a table, its first joint turning by 1.2 rad with a bend in
@@ -534,41 +613,12 @@ class FirstOrderOnly : public ClearanceModel {
 // along the table at the full segment length: a third of the waypoints or fewer, and Ipopt's
 // path keeps the margin (certified, and sampled at 1/400 of each segment) and is as short.
 TEST(Smoothing, SweptRowsCarryABoxAlongATableOnFewWaypoints) {
-  const RobotModel panda =
-      RobotModel::fromUrdfFile(WEAVE_SOURCE_DIR "/examples/robots/franka_panda/panda.urdf", BaseType::Fixed,
-                               Isometry3d::Identity());
-  CollisionScene scene;
-  const RobotId robot = scene.addRobot(panda);
-  Eigen::VectorXd q0 = panda.neutralConfiguration();
-  q0[0] = -0.6;
-  q0[1] = 0.5;
-  q0[3] = -2.0;
-  q0[5] = 2.5;
-  scene.setRobotConfiguration(robot, q0);
-  const int hand = panda.linkIndex("panda_hand");
-  const Isometry3d X_WH = panda.forwardKinematics(q0)[hand];
-  const Isometry3d X_WB = X_WH * poseFromXyzRpy({0.0, 0.0, 0.13}, {0.0, 0.0, 0.0});
-  const BodyId box = scene.addBody("held", BodyKind::Movable, {{Box{{0.05, 0.05, 0.05}}, Isometry3d::Identity()}}, X_WB);
-  scene.attach(box, robot, hand);
-  const double top_m = X_WB.translation().z() - 0.025 - 0.025;  // 2.5 cm under the box
-  const BodyId table = scene.addBody("table", BodyKind::Static, {{Box{{1.6, 1.6, 0.1}}, Isometry3d::Identity()}},
-                                     poseFromXyzRpy({0.3, 0.0, top_m - 0.05}, {0, 0, 0}));
-  // The arm stands on the table; the fingers hold the box.
-  scene.allowCollision(table, scene.findBody("panda/panda_link0"));
-  for (const char* finger : {"panda/panda_leftfinger", "panda/panda_rightfinger"})
-    scene.allowCollision(box, scene.findBody(finger));
-  SceneClearance swept(scene, robot, {{box, hand}});
+  PandaOverTable p;
+  CollisionScene& scene = p.scene;
+  SceneClearance swept(scene, p.robot, {{p.box, p.hand}});
   const FirstOrderOnly first_order(swept);
-  Eigen::VectorXd q_mid = q0, q1 = q0;
-  q_mid[0] = 0.0;
-  q_mid[6] += 0.3;  // a corner for Ipopt to smooth
-  q1[0] = 0.6;
-  const Path path{q0, q_mid, q1};
-  SmoothingOptions o;
-  o.dof_weights = Eigen::VectorXd::Ones(panda.numDofs());
-  o.replay_step = Eigen::VectorXd::Constant(panda.numDofs(), 0.01);
-  o.margin_m = 0.01;
-  o.shortcut_first = false;  // the corner stays for Ipopt
+  const Path path = p.path();
+  const SmoothingOptions o = p.options();
   const SmoothingResult a = smoothPath(swept, path, o);
   const SmoothingResult b = smoothPath(first_order, path, o);
   ASSERT_EQ(a.status, SmoothingStatus::Smoothed) << a.message;
@@ -578,15 +628,76 @@ TEST(Smoothing, SweptRowsCarryABoxAlongATableOnFewWaypoints) {
   EXPECT_GE(a.min_clearance_m, o.margin_m - 1e-6);
   EXPECT_LE(a.length_after, a.length_before * (1 + 1e-9));
   EXPECT_LE(a.length_after, 1.01 * b.length_after);  // 7 waypoints against 49: 1.2018 against 1.2012
-  // Sampled: every 1/400 of each segment.
-  Eigen::VectorXd d;
-  double sampled = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < a.path.size(); ++i)
-    for (int t = 0; t <= 400; ++t) {
-      swept.distances(a.path[i] + (a.path[i + 1] - a.path[i]) * (t / 400.0), d, nullptr);
-      sampled = std::min(sampled, d.minCoeff());
+  EXPECT_GE(sampledTermClearance(swept, a.path, 400), o.margin_m - 1e-6);
+}
+
+// A clearance model that forwards to another and counts, per term, the distance queries that ask
+// for it (at a configuration or swept over a segment); with floors = false it has none (the
+// default termFloor).
+class CountingQueries : public Forwarding {
+ public:
+  CountingQueries(const ClearanceModel& m, bool floors) : Forwarding(m), floors_(floors), asked(m.numTerms(), 0) {}
+  void distancesOf(const Eigen::VectorXd& q, const std::vector<char>& wanted, Eigen::VectorXd& d,
+                   Eigen::MatrixXd* G) const override {
+    count(wanted);
+    Forwarding::distancesOf(q, wanted, d, G);
+  }
+  bool sweptDistances(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
+                      Eigen::VectorXd& d, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const override {
+    count(wanted);
+    return Forwarding::sweptDistances(q0, q1, wanted, d, G0, G1);
+  }
+  double termFloor(int k, double threshold_m) const override {
+    return floors_ ? Forwarding::termFloor(k, threshold_m) : ClearanceModel::termFloor(k, threshold_m);
+  }
+
+ private:
+  void count(const std::vector<char>& wanted) const {
+    for (std::size_t k = 0; k < wanted.size(); ++k) asked[k] += wanted[k] != 0;
+  }
+  bool floors_;
+
+ public:
+  mutable std::vector<long> asked;
+};
+
+// The terms whose floor reaches the margin (pairs of links two joints apart, the first links
+// against the table: SceneClearance::termFloor) are never queried while smoothing; the path is
+// as short as with every term, keeps the margin on every term where sampled, and the clearance
+// reported is at most the least of those floors.
+TEST(Smoothing, TermsWithAFloorAtTheMarginAreNotQueried) {
+  PandaOverTable p;
+  const SceneClearance clearance(p.scene, p.robot, {{p.box, p.hand}});
+  const SmoothingOptions o = p.options();
+  std::vector<double> floor(clearance.numTerms());
+  double least_floor = std::numeric_limits<double>::infinity();
+  int floored = 0;
+  for (int k = 0; k < clearance.numTerms(); ++k) {
+    floor[k] = clearance.termFloor(k, o.margin_m);
+    if (floor[k] >= o.margin_m) {
+      ++floored;
+      least_floor = std::min(least_floor, floor[k]);
     }
-  EXPECT_GE(sampled, o.margin_m - 1e-6);
+  }
+  EXPECT_GE(floored, 5);
+  const CountingQueries with(clearance, true), without(clearance, false);
+  const SmoothingResult a = smoothPath(with, p.path(), o);
+  const SmoothingResult b = smoothPath(without, p.path(), o);
+  ASSERT_EQ(a.status, SmoothingStatus::Smoothed) << a.message;
+  ASSERT_EQ(b.status, SmoothingStatus::Smoothed) << b.message;
+  EXPECT_GT(a.ipopt_iterations, 0);
+  for (int k = 0; k < clearance.numTerms(); ++k) {
+    if (floor[k] >= o.margin_m) {
+      EXPECT_EQ(with.asked[k], 0) << "term " << k;
+      EXPECT_GT(without.asked[k], 0) << "term " << k;
+    } else {
+      EXPECT_GT(with.asked[k], 0) << "term " << k;
+    }
+  }
+  EXPECT_LE(a.length_after, 1.01 * b.length_after);
+  EXPECT_GE(a.min_clearance_m, o.margin_m - 1e-6);
+  EXPECT_LE(a.min_clearance_m, least_floor);
+  EXPECT_GE(sampledTermClearance(clearance, a.path, 100), o.margin_m - 1e-6);
 }
 
 // Ipopt's result is never longer than its warm start. The warm start here is the shortest way

@@ -59,7 +59,9 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <map>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -122,11 +124,22 @@ class ClearanceModel {
   // term's distance at every configuration of the segment (-infinity where there is none).
   void segmentBounds(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, const std::vector<char>& wanted,
                      Eigen::VectorXd& bound_m, Eigen::MatrixXd* G0, Eigen::MatrixXd* G1) const;
+  // A lower bound of term k's distance at every configuration within the limits (meters), where
+  // the model can show cheaply that it reaches `threshold_m`; -infinity otherwise (the default).
+  // A smoother leaves out the rows of a term whose floor reaches their margin: they hold wherever
+  // the path goes.
+  virtual double termFloor(int term, double threshold_m) const;
   // Plain collision check (no margin) at q, as a validator sees it.
   virtual bool collisionFree(const Eigen::VectorXd& q) const = 0;
   virtual const Eigen::VectorXd& lowerLimits() const = 0;
   virtual const Eigen::VectorXd& upperLimits() const = 0;
 };
+
+// Floors of pairs of a robot's own links (SceneClearance::termFloor), kept across the
+// SceneClearances of one scene: they depend on the links' geometry only. Key: the two bodies and
+// the threshold; value: the floor (-infinity: not shown to reach the threshold). Not thread-safe:
+// one per scene.
+using LinkPairFloors = std::map<std::tuple<BodyId, BodyId, double>, double>;
 
 // A ClearanceModel over a CollisionScene: robot `robot`'s links and the `attached` bodies (each
 // with the robot link that holds it; the caller attaches them with scene.attach first) are the
@@ -190,6 +203,17 @@ class SceneClearance : public ClearanceModel {
   // A single joint turning by m: R m^2 / 8, the sagitta of the arc. A planar base's rotation is
   // its first revolute joint; its translation bends no chord.
   double chordDeviation(int term, const Eigen::VectorXd& motion, Eigen::VectorXd* gradient = nullptr) const override;
+  // Terms whose distance depends on at most two dofs with finite limits (the joints below a
+  // pair's common link, or a body's chain against the world on a fixed base; a continuous joint
+  // spans one turn): branch and bound over those dofs' box. A box is done where its centre's
+  // distance less sum_j L_j h_j (pointSpeedBoundIn over the box, half widths h) reaches the
+  // threshold, and halved along its largest term otherwise; a centre below the threshold, or
+  // more than a budget of queries, ends it at -infinity. The floor is the least bound of the
+  // boxes. Pairs of the robot's own links are looked up in, and added to, the LinkPairFloors given
+  // with shareLinkPairFloors. Every call leaves GJK's warm starts forgotten (its result and the
+  // queries after it do not depend on the calls before).
+  double termFloor(int term, double threshold_m) const override;
+  void shareLinkPairFloors(LinkPairFloors* floors) { link_pair_floors_ = floors; }
   bool collisionFree(const Eigen::VectorXd& q) const override;
   const Eigen::VectorXd& lowerLimits() const override;
   const Eigen::VectorXd& upperLimits() const override;
@@ -216,6 +240,7 @@ class SceneClearance : public ClearanceModel {
     std::vector<std::pair<Vector3d, double>> balls_L;
     std::vector<ChainJoint> chain;  // link first
     double planar_reach_m = 0.0;  // planar base: the rotation's term of L (dof 2)
+    bool robot_link = false;      // one of the robot's links (else an attached body)
   };
   struct TermData {
     Term what;
@@ -260,6 +285,7 @@ class SceneClearance : public ClearanceModel {
   // Forward kinematics at the last box centre (pointSpeedBoundIn is called per term on one box).
   mutable Eigen::VectorXd fk_q_;
   mutable std::vector<Isometry3d> fk_X_WL_;
+  LinkPairFloors* link_pair_floors_ = nullptr;
 };
 
 using Clock = std::chrono::steady_clock;
