@@ -1226,6 +1226,16 @@ void CollisionScene::setRobotConfiguration(RobotId robot, const Eigen::VectorXd&
   impl_->markStale(moved);
 }
 
+Isometry3d CollisionScene::bodyPoseWith(BodyId body, RobotId robot, const std::vector<Isometry3d>& X_WL) const {
+  const Body& b = impl_->body(body);
+  if (X_WL.size() != impl_->robot(robot).X_WL.size())
+    throw GeometryError("CollisionScene::bodyPoseWith: " + std::to_string(X_WL.size()) + " link poses for robot '" +
+                        impl_->robot(robot).model->name() + "'");
+  if (b.kind == BodyKind::RobotLink && b.robot == robot) return X_WL[b.link];
+  if (b.holder_robot == robot) return X_WL[b.holder_link] * b.X_LB;
+  return b.X_WB;
+}
+
 const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
   return impl_->robot(robot).q;
 }

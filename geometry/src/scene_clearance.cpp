@@ -501,19 +501,35 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
   bound.setConstant(numTerms(), kNone);
   if (G0) G0->setZero(numTerms(), n);
   if (G1) G1->setZero(numTerms(), n);
-  // The bodies at both ends (and the floor gaps there), from the scene's own poses.
+  // The links and bodies at both ends, as the scene would place them (nothing is moved: the
+  // swept queries take the poses). A segment's start is usually the last one's end: the two
+  // configurations posed last are kept.
   const std::array<const Eigen::VectorXd*, 2> q{&q0, &q1};
-  std::array<std::vector<Isometry3d>, 2> X_WL, X_WB;
+  std::array<const Posed*, 2> at{};
+  int used = -1;
   for (int e : {0, 1}) {
-    scene_.setRobotConfiguration(robot_, *q[e]);
-    X_WL[e] = scene_.robotLinkPoses(robot_);
-    for (const Moving& mv : bodies_) X_WB[e].push_back(scene_.bodyPose(mv.id));
+    int slot = -1;
+    for (int s : {0, 1})
+      if (posed_[s].q.size() == n && posed_[s].q == *q[e]) slot = s;
+    if (slot < 0) {
+      slot = used >= 0 ? 1 - used : next_posed_;
+      Posed& p = posed_[slot];
+      p.q = *q[e];
+      p.X_WL = model_.forwardKinematics(p.q);
+      p.X_WB.clear();
+      for (const Moving& mv : bodies_) p.X_WB.push_back(scene_.bodyPoseWith(mv.id, robot_, p.X_WL));
+    }
+    used = slot;
+    next_posed_ = 1 - slot;
+    at[e] = &posed_[slot];
   }
+  const std::array<const std::vector<Isometry3d>*, 2> X_WL{&at[0]->X_WL, &at[1]->X_WL};
+  const std::array<const std::vector<Isometry3d>*, 2> X_WB{&at[0]->X_WB, &at[1]->X_WB};
   // The floor gap of body a's bounds at end e; the gap of its bounding ball first (as
   // distancesOf): only where that is below `than` are the exact bounds needed.
   auto floorGapAt = [&](int a, int e, double than) {
-    const double ball = floorGapLowerBound(bodies_[a], X_WB[e][a]);
-    return ball >= than ? ball : floorGap(bodies_[a].id, X_WB[e][a]);
+    const double ball = floorGapLowerBound(bodies_[a], (*X_WB[e])[a]);
+    return ball >= than ? ball : floorGap(bodies_[a].id, (*X_WB[e])[a]);
   };
   for (int k = 0; k < numTerms(); ++k) {
     if (!wanted[k]) continue;
@@ -522,18 +538,18 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
     SweptDistanceResult r;
     Isometry3d X_WC0 = Isometry3d::Identity(), X_WC1 = Isometry3d::Identity();
     if (t.body_b < 0) {
-      r = scene_.sweptMinDistance(mv.id, X_WB[0][t.body_a], X_WB[1][t.body_a], moving_ids_);
+      r = scene_.sweptMinDistance(mv.id, (*X_WB[0])[t.body_a], (*X_WB[1])[t.body_a], moving_ids_);
     } else {
       const Moving& mb = bodies_[t.body_b];
       if (t.what.common_link >= 0) {
-        X_WC0 = X_WL[0][t.what.common_link];
-        X_WC1 = X_WL[1][t.what.common_link];
+        X_WC0 = (*X_WL[0])[t.what.common_link];
+        X_WC1 = (*X_WL[1])[t.what.common_link];
       }
       // A body with no joint below the common link does not move in its frame: one pose (the
       // two would differ by rounding and cost GJK twice the support calls).
-      const Isometry3d XA0 = X_WC0.inverse() * X_WB[0][t.body_a], XB0 = X_WC0.inverse() * X_WB[0][t.body_b];
-      const Isometry3d XA1 = t.below_a ? Isometry3d(X_WC1.inverse() * X_WB[1][t.body_a]) : XA0;
-      const Isometry3d XB1 = t.below_b ? Isometry3d(X_WC1.inverse() * X_WB[1][t.body_b]) : XB0;
+      const Isometry3d XA0 = X_WC0.inverse() * (*X_WB[0])[t.body_a], XB0 = X_WC0.inverse() * (*X_WB[0])[t.body_b];
+      const Isometry3d XA1 = t.below_a ? Isometry3d(X_WC1.inverse() * (*X_WB[1])[t.body_a]) : XA0;
+      const Isometry3d XB1 = t.below_b ? Isometry3d(X_WC1.inverse() * (*X_WB[1])[t.body_b]) : XB0;
       r = scene_.sweptDistance(mv.id, XA0, XA1, mb.id, XB0, XB1);
     }
     if (!r.convex || !r.separated) continue;
@@ -582,9 +598,9 @@ bool SceneClearance::sweptDistances(const Eigen::VectorXd& q0, const Eigen::Vect
           const Vector3d n_W = X_WC.linear() * normal_F;
           Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(n);
           if (r.weight_a[e] > 0)
-            g += r.weight_a[e] * n_W.transpose() * pointJacobian(*q[e], X_WL[e], mv.link, X_WC * r.p_a_at[e]);
+            g += r.weight_a[e] * n_W.transpose() * pointJacobian(*q[e], *X_WL[e], mv.link, X_WC * r.p_a_at[e]);
           if (link_b >= 0 && r.weight_b[e] > 0)
-            g -= r.weight_b[e] * n_W.transpose() * pointJacobian(*q[e], X_WL[e], link_b, X_WC * r.p_b_at[e]);
+            g -= r.weight_b[e] * n_W.transpose() * pointJacobian(*q[e], *X_WL[e], link_b, X_WC * r.p_b_at[e]);
           (e == 0 ? g0 : g1) = g.cwiseProduct(mask);
         }
       }

@@ -691,6 +691,34 @@ TEST(CollisionRobot, PandaNeutralHasNoSelfCollision) {
       s.isCollisionAllowed(s.findBody("panda/panda_link3"), s.findBody("panda/panda_link4")));
 }
 
+// bodyPoseWith: where setRobotConfiguration would place a link, a held box and a static body,
+// exactly, without moving anything.
+TEST(CollisionRobot, BodyPoseWithIsWhereTheConfigurationPlacesIt) {
+  CollisionScene s;
+  const RobotModel panda = RobotModel::fromUrdfFile(pandaUrdf(), BaseType::Fixed, Isometry3d::Identity());
+  const RobotId r = s.addRobot(panda);
+  const int hand = panda.linkIndex("panda_hand");
+  const Isometry3d X_WH = panda.forwardKinematics(s.robotConfiguration(r))[hand];
+  const BodyId box = s.addBody("box", BodyKind::Movable, one(cube(0.04)), X_WH * at(0, 0, 0.1));
+  s.attach(box, r, hand);
+  const BodyId table = s.addBody("table", BodyKind::Static, one(cube(0.5)), at(0.5, 0, -0.3));
+  const BodyId link4 = s.findBody("panda/panda_link4");
+  Eigen::VectorXd q = panda.neutralConfiguration();
+  q[0] += 0.4;
+  q[3] -= 0.5;
+  const std::vector<Isometry3d> X_WL = panda.forwardKinematics(q);
+  const Isometry3d box_before = s.bodyPose(box);
+  std::vector<Isometry3d> with;
+  for (BodyId b : {link4, box, table}) with.push_back(s.bodyPoseWith(b, r, X_WL));
+  EXPECT_TRUE(s.bodyPose(box).isApprox(box_before, 0.0)) << "nothing moves";
+  s.setRobotConfiguration(r, q);
+  EXPECT_EQ(with[0].matrix(), s.bodyPose(link4).matrix());
+  EXPECT_EQ(with[1].matrix(), s.bodyPose(box).matrix());
+  EXPECT_EQ(with[2].matrix(), s.bodyPose(table).matrix());
+  EXPECT_FALSE(with[1].isApprox(box_before, 1e-3));
+  EXPECT_THROW(s.bodyPoseWith(box, r, {}), GeometryError);
+}
+
 TEST(CollisionRobot, PandaBoxAtTheHand) {
   CollisionScene s;
   const RobotModel panda =

@@ -115,6 +115,10 @@ class CollisionScene {
   BodyKind bodyKind(BodyId body) const;
   BodyId findBody(const std::string& name) const;  // -1 if none
   const Isometry3d& bodyPose(BodyId body) const;
+  // Its pose were robot `robot`'s links at X_WL (world poses, RobotModel's link order): a link of
+  // that robot at its link's pose, a body it holds with its link, any other body where it is.
+  // What setRobotConfiguration would place it at, without moving anything.
+  Isometry3d bodyPoseWith(BodyId body, RobotId robot, const std::vector<Isometry3d>& X_WL) const;
   Aabb bodyBounds(BodyId body) const;  // in the world, at the current pose
   Aabb bodyBounds(BodyId body, const Isometry3d& X_WB) const;  // at pose X_WB
   // The robot a RobotLink body belongs to (-1 otherwise) and its link index.

@@ -58,6 +58,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <chrono>
 #include <map>
 #include <string>
@@ -286,6 +287,13 @@ class SceneClearance : public ClearanceModel {
   mutable Eigen::VectorXd fk_q_;
   mutable std::vector<Isometry3d> fk_X_WL_;
   LinkPairFloors* link_pair_floors_ = nullptr;
+  // The robot's links and moving bodies at the two configurations sweptDistances posed last.
+  struct Posed {
+    Eigen::VectorXd q;
+    std::vector<Isometry3d> X_WL, X_WB;  // X_WB: per moving body
+  };
+  mutable std::array<Posed, 2> posed_;
+  mutable int next_posed_ = 0;  // the slot posed less recently
 };
 
 using Clock = std::chrono::steady_clock;
