@@ -20,8 +20,8 @@
 // --panda-examples LIST: after the tables above, the end-to-end Panda rows (smoothing_panda.h):
 // each problem of LIST (names in examples/panda_table or paths, comma-separated; "default":
 // sussman, three_blocks, blocks4, hanoi4, mixed_heights_tower) solved for seeds 1..--seeds, every
-// plan validated again (failed runs listed; exit code 1 if any). --arm-ipopt 1: with the arms'
-// motions through Ipopt (weave solve --arm-ipopt).
+// plan validated again (failed runs listed; exit code 1 if any). --arm-ipopt 0: with the arms'
+// motions only shortcut (weave solve --arm-shortcut; through Ipopt by default).
 // --why 1: every motion that was not smoothed, with its time and the smoother's message, on stderr.
 // "Outside the motions": smoothing_time_s of a run less the time of its motions (smoothing and
 // timing each): building the scene for smoothing and the rest of that stage.
@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   bool all_rows = false, why = false;
   std::string motions_file;
   std::string panda_examples;  // --panda-examples
-  bool arm_ipopt = false;      // --arm-ipopt 1: the Panda examples' arms through Ipopt
+  bool arm_ipopt = true;       // --arm-ipopt 0: the Panda examples' arms only shortcut (weave solve --arm-shortcut)
   double band = -1;   // --band: SmoothingOptions::active_band_m (default: the solver's)
   bool mumps = false;  // --kkt mumps
   double acceleration_weight = -1;  // --acceleration-weight

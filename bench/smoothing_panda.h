@@ -30,9 +30,9 @@ double median(std::vector<double> v);
 std::vector<std::string> defaultPandaExamples();
 
 // problems: names in examples/panda_table ("sussman") or paths to problem files (ending in .yaml
-// or .json); seeds 1..seeds; time_limit_s per solve; arm_ipopt as `weave solve --arm-ipopt`.
+// or .json); seeds 1..seeds; time_limit_s per solve; arm_ipopt off as `weave solve --arm-shortcut`.
 // Prints the table on stdout, then one line per run that did not end with a validated plan.
 // Returns the number of such runs (a problem that fails to load counts once per seed).
-int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double time_limit_s, bool arm_ipopt = false);
+int pandaExampleRows(const std::vector<std::string>& problems, int seeds, double time_limit_s, bool arm_ipopt = true);
 
 }  // namespace weave::bench

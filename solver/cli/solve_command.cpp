@@ -79,7 +79,7 @@ int runSolve(const SolveCommandOptions& options, std::ostream& out, std::ostream
   so.time_limit_s = options.time_limit_s;
   so.max_horizon = options.max_horizon;
   so.smooth = !options.no_smooth;
-  so.arm_ipopt = options.arm_ipopt;
+  so.arm_ipopt = !options.arm_shortcut;
   so.smoothing_threads = options.smoothing_threads;
   so.improve_cost = options.improve;
   so.encoder.parallel_robots = options.parallel;

@@ -16,7 +16,7 @@ struct SolveCommandOptions {
   int max_horizon = 40;
   bool json = false;  // print the result (plan and statistics) as JSON
   bool no_smooth = false;  // --no-smooth: keep the planner's paths (still timed)
-  bool arm_ipopt = false;  // --arm-ipopt: arms' motions through Ipopt too (SolverOptions::arm_ipopt)
+  bool arm_shortcut = false;  // --arm-shortcut: arms only shortcut, not through Ipopt (SolverOptions::arm_ipopt off)
   int smoothing_threads = 2;  // --smoothing-threads (SolverOptions::smoothing_threads)
   bool improve = false;  // --improve: search for cheaper plans of as many steps (SolverOptions::improve_cost)
   bool parallel = false;  // --parallel: several robots may act in one step (EncoderOptions::parallel_robots)

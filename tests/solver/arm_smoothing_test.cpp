@@ -192,10 +192,11 @@ void expectTimedArmPlan(const Problem& p, const Plan& plan, bool smoothed) {
 
 class ArmSmoothingTest : public testing::TempDirTest {};
 
-// The problem solved with `seed` by default (the arms' replay shortcut) and with arm_ipopt; both
-// found plans with the same motions (checked here).
+// The problem solved with `seed` with the arms' replay shortcut (arm_ipopt off) and by default
+// (arm_ipopt); both found plans with the same motions (checked here).
 std::pair<SolveResult, SolveResult> solveBothWays(const Problem& p, std::uint32_t seed) {
   SolverOptions o = armOptions(seed);
+  o.arm_ipopt = false;
   std::pair<SolveResult, SolveResult> out{solve(p, o), {}};
   o.arm_ipopt = true;
   out.second = solve(p, o);

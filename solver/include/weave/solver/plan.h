@@ -71,7 +71,7 @@ struct MotionSmoothing {
   std::string status;      // "smoothed", "shortcut", "original" (smoothing fell back), "skipped" (off)
   std::string message;     // why it fell back
   double length_before_m = 0.0, length_after_m = 0.0;  // x, y path length (arms: joint-space, rad)
-  double min_clearance_m = 0.0;  // certified lower bound along the final path (0 when skipped; arms: 0, not certified, unless --arm-ipopt smoothed them)
+  double min_clearance_m = 0.0;  // certified lower bound along the final path (0 when skipped, or for an arm shortcut by --arm-shortcut: not certified)
   double max_jerk = 0.0;         // of the timed trajectory: largest |jerk| of a dof (m/s^3 or rad/s^3)
   double duration_s = 0.0;       // of the timed trajectory
   int ipopt_iterations = 0;

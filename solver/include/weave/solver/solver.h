@@ -44,10 +44,11 @@ struct SolverOptions {
   // Motions are timed either way.
   bool smooth = true;
   geometry::SmoothingOptions smoothing = defaultPlanarSmoothing();
-  // Arms' motions through Ipopt as well (`weave solve --arm-ipopt`): certified clearance and
-  // joint paths a few percent shorter than the default replay shortcut, for tens of milliseconds
-  // per motion instead of a few (docs/arms.md). Off: the replay shortcut.
-  bool arm_ipopt = false;
+  // Arms' motions through Ipopt as well (the default): certified clearance and joint paths
+  // shorter than the replay shortcut's, for tens of milliseconds per motion instead of a few
+  // (docs/arms.md). Off (`weave solve --arm-shortcut`): arms are shortcut against the
+  // validator's replay only, their clearance not certified.
+  bool arm_ipopt = true;
   // Threads smoothing motions at once (`weave solve --smoothing-threads N`), each with a scene of
   // its own; the plan is the same for every value (unless the deadline cuts a motion short).
   int smoothing_threads = 2;
