@@ -1240,7 +1240,10 @@ const Eigen::VectorXd& CollisionScene::robotConfiguration(RobotId robot) const {
   return impl_->robot(robot).q;
 }
 
-void CollisionScene::forgetDistanceWarmStarts() { impl_->support_hints.clear(); }
+void CollisionScene::forgetDistanceWarmStarts() {
+  impl_->support_hints.clear();
+  impl_->swept_hints.clear();
+}
 
 const std::vector<Isometry3d>& CollisionScene::robotLinkPoses(RobotId robot) const {
   return impl_->robot(robot).X_WL;

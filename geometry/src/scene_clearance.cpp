@@ -687,18 +687,34 @@ double SceneClearance::termFloor(int term, double threshold_m) const {
   }
   std::vector<char> wanted(terms_.size(), 0);
   wanted[term] = 1;
+  Eigen::VectorXd d;
+  // A pair's distance at c: its two bodies posed by forward kinematics in the frame of their
+  // common link (nothing in the scene moves; the scene's hull distance, as a swept query of one
+  // pose); a term against the world, or a piece that is not convex, by distancesOf.
+  auto distanceAt = [&](const Eigen::VectorXd& c) {
+    if (t.body_b >= 0) {
+      const std::vector<Isometry3d> X_WL = model_.forwardKinematics(c);
+      const Isometry3d X_CW =
+          t.what.common_link >= 0 ? Isometry3d(X_WL[t.what.common_link].inverse()) : Isometry3d::Identity();
+      const Isometry3d X_CA = X_CW * scene_.bodyPoseWith(t.what.a, robot_, X_WL);
+      const Isometry3d X_CB = X_CW * scene_.bodyPoseWith(t.what.b, robot_, X_WL);
+      const SweptDistanceResult r = scene_.sweptDistance(t.what.a, X_CA, X_CA, t.what.b, X_CB, X_CB);
+      if (r.convex) return r.separated ? r.distance_m : kNone;  // touching or overlapping: below any threshold
+    }
+    distancesOf(c, wanted, d, nullptr);
+    return d[term];
+  };
   scene_.forgetDistanceWarmStarts();
   double floor = std::numeric_limits<double>::infinity();
   int queries = 0;
   std::vector<Box> stack{all};
-  Eigen::VectorXd d;
   while (!stack.empty() && floor > kNone) {
     Box b = std::move(stack.back());
     stack.pop_back();
     const Eigen::VectorXd c = 0.5 * (b.lo + b.hi);
-    distancesOf(c, wanted, d, nullptr);
+    const double d_c = distanceAt(c);
     ++queries;
-    if (!(d[term] >= threshold_m)) {
+    if (!(d_c >= threshold_m)) {
       floor = kNone;
       break;
     }
@@ -713,8 +729,8 @@ double SceneClearance::termFloor(int term, double threshold_m) const {
         split = col;
       }
     }
-    if (d[term] - drop >= threshold_m) {
-      floor = std::min(floor, d[term] - drop);
+    if (d_c - drop >= threshold_m) {
+      floor = std::min(floor, d_c - drop);
       continue;
     }
     if (queries >= kFloorQueries) {
