@@ -471,7 +471,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     if (worst >= 0.0) {
       const double f = objective();
       if (f < warm_f_) {
-        candidates_.push_back({f, q_, callbacks_, 0});
+        candidates_.push_back({f, q_, D_, SD_, callbacks_, 0});
         if (candidates_.size() > kCandidatesKept) {
           const auto highest = std::max_element(candidates_.begin(), candidates_.end(),
                                                 [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
@@ -731,16 +731,14 @@ class SmoothingNlp : public Ipopt::TNLP {
   }
 
   // Distances (and gradients) once per new x, at the waypoints an active row needs.
-  bool evaluate(const Ipopt::Number* x, bool new_x) {
-    load(x, new_x);
-    return evaluateLoaded();
-  }
 
-  // A point feasible on the active rows, seen before callback `seen_at`; state 0: not checked on
-  // every row yet, 1: checked feasible, -1: checked, not feasible.
+  // A point feasible on the active rows with the distances evaluate found there (what fullWorst
+  // reads), seen before callback `seen_at`; state 0: not checked on every row yet, 1: checked
+  // feasible, -1: checked, not feasible.
   struct Candidate {
     double f;
     Path q;
+    std::vector<Eigen::VectorXd> D, SD;
     int seen_at;
     int state;
   };
@@ -756,18 +754,20 @@ class SmoothingNlp : public Ipopt::TNLP {
     const Candidate* c = bestCandidate(upto);
     return c ? c->f : std::numeric_limits<double>::infinity();
   }
-  // Checks c on every row (its state becomes 1 or -1); true if feasible. The clearance is
-  // evaluated at c (Ipopt's next call loads its own x, as every callback does, and evaluated_
-  // is left false).
+  // Checks c on every row (its state becomes 1 or -1); true if feasible. Its point and distances
+  // are loaded (Ipopt's next call loads its own x, as every callback does, and evaluated_ is
+  // left false).
   bool check(Candidate& c) {
     q_ = c.q;
-    evaluated_ = false;
-    const bool ok = evaluateLoaded() && fullWorst(q_) >= 0.0;
+    D_ = c.D;
+    SD_ = c.SD;
+    const bool ok = fullWorst(q_) >= 0.0;
     evaluated_ = false;
     c.state = ok ? 1 : -1;
     return ok;
   }
-  bool evaluateLoaded() {
+  bool evaluate(const Ipopt::Number* x, bool new_x) {
+    load(x, new_x);
     if (evaluated_) return true;
     try {
       for (int i = 1; i + 1 < N_; ++i)
