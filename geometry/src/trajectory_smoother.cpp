@@ -472,11 +472,7 @@ class SmoothingNlp : public Ipopt::TNLP {
       const double f = objective();
       if (f < warm_f_) {
         candidates_.push_back({f, q_, D_, SD_, callbacks_, 0});
-        if (candidates_.size() > kCandidatesKept) {
-          const auto highest = std::max_element(candidates_.begin(), candidates_.end(),
-                                                [](const Candidate& a, const Candidate& b) { return a.f < b.f; });
-          candidates_.erase(highest);
-        }
+        makeRoom();
       }
     }
     return true;
@@ -576,14 +572,14 @@ class SmoothingNlp : public Ipopt::TNLP {
       const double then = bestObjective(it - progress_window_);
       if (!std::isfinite(now) || !(then - now <= progress_tol_ * now) || !(obj_value >= (1 - progress_tol_) * now))
         break;
-      if (best->state == 1 || check(*best)) {
+      if (check(*best)) {
         no_progress_ = true;
         return false;
       }
     }
-    // A solve that has seen no feasible point and whose constraint violation has not halved
-    // over the last kStallWindow iterations rarely finds one later (tidy-up examples: such
-    // solves ran all iterations without one); stop it, the caller shortcuts instead.
+    // A solve that has seen no point feasible on the active rows and whose constraint violation
+    // has not halved over the last kStallWindow iterations rarely finds one later (tidy-up
+    // examples: such solves ran all iterations without one); stop it, the caller shortcuts.
     if (mode == Ipopt::RegularMode && stall_after_ > 0) {
       inf_pr_.push_back(inf_pr);
       const int it = static_cast<int>(inf_pr_.size()) - 1;
@@ -617,7 +613,7 @@ class SmoothingNlp : public Ipopt::TNLP {
     for (;;) {
       Candidate* c = bestCandidate(std::numeric_limits<int>::max());
       if (!c) return kNone;
-      if (c->state == 1 || check(*c)) return c->q;
+      if (check(*c)) return c->q;
     }
   }
   const std::string& error() const { return error_; }
@@ -734,7 +730,7 @@ class SmoothingNlp : public Ipopt::TNLP {
 
   // A point feasible on the active rows with the distances evaluate found there (what fullWorst
   // reads), seen before callback `seen_at`; state 0: not checked on every row yet, 1: checked
-  // feasible, -1: checked, not feasible.
+  // feasible (one that fails the check is dropped).
   struct Candidate {
     double f;
     Path q;
@@ -742,28 +738,45 @@ class SmoothingNlp : public Ipopt::TNLP {
     int seen_at;
     int state;
   };
-  // The candidate with the lowest objective seen by callback `upto` (inclusive) that is not known
-  // infeasible, or null.
+  // The candidate with the lowest objective seen by callback `upto` (inclusive), or null.
   Candidate* bestCandidate(int upto) {
     Candidate* best = nullptr;
     for (Candidate& c : candidates_)
-      if (c.state >= 0 && c.seen_at <= upto && (!best || c.f < best->f)) best = &c;
+      if (c.seen_at <= upto && (!best || c.f < best->f)) best = &c;
     return best;
+  }
+  // At most kCandidatesKept candidates, never losing the one bestFeasible() would return: a
+  // candidate above the lowest one known feasible is of no use and goes first; without one, the
+  // lowest candidates are checked until one is feasible (those that fail are dropped).
+  void makeRoom() {
+    while (candidates_.size() > kCandidatesKept) {
+      Candidate *feasible = nullptr, *unchecked = nullptr, *highest = &candidates_.front();
+      for (Candidate& c : candidates_) {
+        if (c.state == 1 && (!feasible || c.f < feasible->f)) feasible = &c;
+        if (c.state == 0 && (!unchecked || c.f < unchecked->f)) unchecked = &c;
+        if (c.f > highest->f) highest = &c;
+      }
+      if (feasible && highest->f > feasible->f) candidates_.erase(candidates_.begin() + (highest - candidates_.data()));
+      else if (unchecked) check(*unchecked);
+      else candidates_.erase(candidates_.begin() + (highest - candidates_.data()));
+    }
   }
   double bestObjective(int upto) {
     const Candidate* c = bestCandidate(upto);
     return c ? c->f : std::numeric_limits<double>::infinity();
   }
-  // Checks c on every row (its state becomes 1 or -1); true if feasible. Its point and distances
-  // are loaded (Ipopt's next call loads its own x, as every callback does, and evaluated_ is
-  // left false).
+  // Checks c on every row: true if feasible (its state becomes 1), else c is dropped. Its point
+  // and distances are loaded (Ipopt's next call loads its own x, as every callback does, and
+  // evaluated_ is left false).
   bool check(Candidate& c) {
+    if (c.state == 1) return true;
     q_ = c.q;
     D_ = c.D;
     SD_ = c.SD;
     const bool ok = fullWorst(q_) >= 0.0;
     evaluated_ = false;
-    c.state = ok ? 1 : -1;
+    if (ok) c.state = 1;
+    else candidates_.erase(candidates_.begin() + (&c - candidates_.data()));
     return ok;
   }
   bool evaluate(const Ipopt::Number* x, bool new_x) {
@@ -1216,22 +1229,26 @@ bool keepsMarginSampled(const ClearanceModel& m, const Path& path, double margin
 
 }  // namespace
 
+double smoothPathFloorThreshold(const SmoothingOptions& o) { return o.margin_m + kConstraintTol; }
+
 // Terms whose floor reaches the margin (ClearanceModel::termFloor) hold on every row wherever the
 // path goes: the smoother runs without them (a Panda's links two joints apart, against each
 // other: about a quarter of the smoothing time), and the clearance it reports is at most the
 // least of their floors.
 SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const SmoothingOptions& o,
                            Clock::time_point deadline) {
+  // Ipopt's iterates (and so a best feasible point) may leave the limits by its bound relaxation
+  // (1e-8 relative): a floor is asked to reach the margin by kConstraintTol more, and counts for
+  // that much less, which covers the distance's change over so small a step.
   std::vector<int> keep;
   double dropped_floor_m = std::numeric_limits<double>::infinity();
   if (o.margin_m >= 0 && Clock::now() < deadline)
     for (int k = 0; k < model.numTerms(); ++k) {
-      const double floor_m = model.termFloor(k, o.margin_m);
-      if (floor_m >= o.margin_m) dropped_floor_m = std::min(dropped_floor_m, floor_m);
+      const double floor_m = model.termFloor(k, smoothPathFloorThreshold(o));
+      if (floor_m >= smoothPathFloorThreshold(o)) dropped_floor_m = std::min(dropped_floor_m, floor_m - kConstraintTol);
       else keep.push_back(k);
     }
-  if (keep.size() == static_cast<std::size_t>(model.numTerms()) || !std::isfinite(dropped_floor_m))
-    return smoothPathOf(model, input, o, deadline);
+  if (keep.size() == static_cast<std::size_t>(model.numTerms())) return smoothPathOf(model, input, o, deadline);
   const TermSubset subset(model, std::move(keep));
   SmoothingResult r = smoothPathOf(subset, input, o, deadline);
   r.min_clearance_m = std::min(r.min_clearance_m, dropped_floor_m);

@@ -71,12 +71,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve_cmd->add_flag("--json", solve.json, "Print the outcome, plan and statistics as JSON");
   solve_cmd->add_flag("--no-smooth", solve.no_smooth, "Keep the planner's paths: no smoothing (motions are still timed)");
-  solve_cmd->add_flag("--arm-shortcut", solve.arm_shortcut,
-                      "Only shortcut arms' motions against the replay (a few ms per motion, clearance not certified) "
-                      "instead of smoothing them with Ipopt");
+  CLI::Option* arm_shortcut =
+      solve_cmd->add_flag("--arm-shortcut", solve.arm_shortcut,
+                          "Only shortcut arms' motions against the replay (a few ms per motion, clearance not certified) "
+                          "instead of smoothing them with Ipopt");
   // The default since arms go through Ipopt; kept so that scripts that ask for it still run.
   bool arm_ipopt_flag = false;
-  solve_cmd->add_flag("--arm-ipopt", arm_ipopt_flag, "Smooth arms' motions with Ipopt (the default)");
+  solve_cmd->add_flag("--arm-ipopt", arm_ipopt_flag, "Smooth arms' motions with Ipopt (the default)")->excludes(arm_shortcut);
   solve_cmd->add_option("--smoothing-threads", solve.smoothing_threads,
                         "Threads smoothing motions at once, each with a scene of its own (the plan is the same for any number)")
       ->check(CLI::Range(1, 256))

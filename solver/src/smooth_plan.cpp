@@ -144,6 +144,33 @@ struct Smoothed {
   geometry::Path path;  // the whole motion (for arms with the straight tool moves kept)
 };
 
+// The floors of every arm's own link pairs in scene ps (SceneClearance::termFloor at the arms'
+// smoothing margin), found with each arm at its neutral configuration and nothing attached. A
+// floor's value depends on the speed bounds of the SceneClearance that finds it, and those on
+// where the robot stood when it was made: found here, they are the same for every worker, and
+// the motions only look them up (otherwise the first motion of a worker would set them, and the
+// plan would depend on which worker smoothed what).
+void findLinkPairFloors(const Problem& problem, ProblemScene& ps, double margin_m, geometry::LinkPairFloors& floors) {
+  geometry::CollisionScene& scene = ps.scene;
+  for (std::size_t r = 0; r < problem.robots.size(); ++r) {
+    if (!isArmRobot(problem.robots[r])) continue;
+    const geometry::RobotId robot_id = ps.robots[r];
+    const Eigen::VectorXd q0 = scene.robotConfiguration(robot_id);
+    scene.setRobotConfiguration(robot_id, problem.robots[r].model->neutralConfiguration());
+    {
+      geometry::SceneClearance clearance(scene, robot_id);
+      clearance.shareLinkPairFloors(&floors);
+      const std::vector<geometry::BodyId>& links = scene.robotBodies(robot_id);
+      auto isLink = [&](geometry::BodyId b) { return std::find(links.begin(), links.end(), b) != links.end(); };
+      for (int k = 0; k < clearance.numTerms(); ++k) {
+        const geometry::SceneClearance::Term t = clearance.term(k);
+        if (t.b >= 0 && isLink(t.a) && isLink(t.b)) clearance.termFloor(k, margin_m);
+      }
+    }
+    scene.setRobotConfiguration(robot_id, q0);
+  }
+}
+
 // Smooths the motion of robot r (planar: a.path, arm: a.joint_path) in the scene as `replay`
 // has it before the motion. Returns nothing when the motion is not smoothed (the reason in m).
 // floors: the floors of the robots' link pairs found in this scene so far (SceneClearance::termFloor).
@@ -374,7 +401,18 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
       return jobs[x].m.length_before_m > jobs[y].m.length_before_m;
     });
     std::atomic<std::size_t> next{0};
+    const bool arm_floors = options.smooth && options.arm_ipopt &&
+                            std::any_of(problem.robots.begin(), problem.robots.end(), isArmRobot);
+    std::vector<std::exception_ptr> worker_error(static_cast<std::size_t>(workers));
     auto runWorker = [&](int w) {
+      if (arm_floors) {
+        try {
+          findLinkPairFloors(problem, scenes[w], geometry::smoothPathFloorThreshold(options.smoothing), floors[w]);
+        } catch (...) {
+          worker_error[w] = std::current_exception();
+          return;
+        }
+      }
       for (std::size_t k = next++; k < order.size(); k = next++) smoothJob(scenes[w], floors[w], jobs[order[k]]);
     };
     std::vector<std::thread> threads;
@@ -385,6 +423,8 @@ ValidationResult smoothAndTimePlan(const Problem& problem, Plan& plan, const Sol
     }
     runWorker(0);  // this thread is worker 0, and takes what the others leave
     for (std::thread& t : threads) t.join();
+    for (const std::exception_ptr& e : worker_error)
+      if (e) std::rethrow_exception(e);
   }
   for (const Job& j : jobs)
     if (j.error) std::rethrow_exception(j.error);  // the first in plan order

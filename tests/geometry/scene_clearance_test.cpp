@@ -745,7 +745,9 @@ TEST(SceneClearanceFloors, FloorsBoundEveryConfigurationAndPairsAreShared) {
     }
   EXPECT_LT(smallest[k57], 0.0) << "link 5 and link 7 overlap somewhere within the limits";
 
-  // The same floors from elsewhere, without the shared ones; pairs of links found in them.
+  // The same floors from a SceneClearance made where the sampling left the robot, and asked with
+  // the robot elsewhere again (the Panda's bounds that decide them do not depend on where it
+  // was made), without the shared ones; pairs of links found in them.
   SceneClearance fresh(rig.scene, rig.robot);
   rig.scene.setRobotConfiguration(rig.robot, lo + 0.3 * (hi - lo));
   for (int k = 0; k < c.numTerms(); ++k) EXPECT_EQ(fresh.termFloor(k, kThreshold_m), floor[k]) << "term " << k;

@@ -673,8 +673,8 @@ TEST(Smoothing, TermsWithAFloorAtTheMarginAreNotQueried) {
   double least_floor = std::numeric_limits<double>::infinity();
   int floored = 0;
   for (int k = 0; k < clearance.numTerms(); ++k) {
-    floor[k] = clearance.termFloor(k, o.margin_m);
-    if (floor[k] >= o.margin_m) {
+    floor[k] = clearance.termFloor(k, o.margin_m + 1e-6);  // as smoothPath asks (its constraint tolerance)
+    if (floor[k] >= o.margin_m + 1e-6) {
       ++floored;
       least_floor = std::min(least_floor, floor[k]);
     }
@@ -687,7 +687,7 @@ TEST(Smoothing, TermsWithAFloorAtTheMarginAreNotQueried) {
   ASSERT_EQ(b.status, SmoothingStatus::Smoothed) << b.message;
   EXPECT_GT(a.ipopt_iterations, 0);
   for (int k = 0; k < clearance.numTerms(); ++k) {
-    if (floor[k] >= o.margin_m) {
+    if (floor[k] >= o.margin_m + 1e-6) {
       EXPECT_EQ(with.asked[k], 0) << "term " << k;
       EXPECT_GT(without.asked[k], 0) << "term " << k;
     } else {

@@ -137,7 +137,8 @@ class ClearanceModel {
 };
 
 // Floors of pairs of a robot's own links (SceneClearance::termFloor), kept across the
-// SceneClearances of one scene: they depend on the links' geometry only. Key: the two bodies and
+// SceneClearances of one scene: a lower bound of a pair's distance over the joint limits holds
+// for any of them. Key: the two bodies and
 // the threshold; value: the floor (-infinity: not shown to reach the threshold). Not thread-safe:
 // one per scene.
 using LinkPairFloors = std::map<std::tuple<BodyId, BodyId, double>, double>;
@@ -211,8 +212,12 @@ class SceneClearance : public ClearanceModel {
   // threshold, and halved along its largest term otherwise; a centre below the threshold, or
   // more than a budget of queries, ends it at -infinity. The floor is the least bound of the
   // boxes. Pairs of the robot's own links are looked up in, and added to, the LinkPairFloors given
-  // with shareLinkPairFloors. Every call leaves GJK's warm starts forgotten (its result and the
-  // queries after it do not depend on the calls before).
+  // with shareLinkPairFloors. A search starts and ends with GJK's warm starts forgotten (its result
+  // and the queries after it do not depend on the calls before). The speed bounds, and so a
+  // floor's value (never its validity), depend on where the robot stood when this SceneClearance
+  // was made: fill shared floors from one configuration (smooth_plan.cpp finds them with the
+  // robot at its neutral configuration) for results that do not depend on which SceneClearance
+  // asked first.
   double termFloor(int term, double threshold_m) const override;
   void shareLinkPairFloors(LinkPairFloors* floors) { link_pair_floors_ = floors; }
   bool collisionFree(const Eigen::VectorXd& q) const override;
@@ -342,9 +347,10 @@ struct SmoothingOptions {
   // as they are they take 5 (Smoothing.NarrowPassageKeepsItsClearance) and 7 or 11
   // (Smoothing.ActiveSetGrowsUntilEveryRowHolds).
   int max_iterations = 40;
-  // Once a feasible iterate (on every row) has been seen: a solve whose best feasible objective
+  // Once an iterate feasible on the active rows has been seen: a solve whose best such objective
   // fell by less than progress_tolerance (relative) over the last progress_iterations iterations
-  // is stopped, and that iterate is the result (0: never). On the tidy-up examples (smoothing_bench,
+  // is stopped where its best point is feasible on every row, and that point is the result (0:
+  // never). On the tidy-up examples (smoothing_bench,
   // 3 seeds, acceleration weight 0.1) 3 and 1 % took 30 % fewer iterations than Ipopt's own tests
   // alone (879 against 1254), for a median length reduction of 2.37 % against 2.49 %. 5 seeds,
   // acceleration weight 0.1: 2 and 2 % 1364 iterations against 1498 for 3 and 1 %, median
@@ -415,6 +421,10 @@ SmoothingOptions::KktSolver effectiveKktSolver(SmoothingOptions::KktSolver reque
 // Throws GeometryError for a path with a wrong dof count or non-finite values.
 SmoothingResult smoothPath(const ClearanceModel& model, const Path& path, const SmoothingOptions& options,
                            Clock::time_point deadline = Clock::time_point::max());
+// The threshold smoothPath asks ClearanceModel::termFloor to reach for a term it may leave out:
+// the margin and Ipopt's constraint tolerance. A caller that fills shared floors beforehand
+// (SceneClearance::shareLinkPairFloors) asks for the same.
+double smoothPathFloorThreshold(const SmoothingOptions& options);
 
 // Greedy deterministic shortcutting: from each waypoint, the farthest later waypoint reachable
 // by a straight segment whose certified clearance is at least margin_m (pieces halved until
