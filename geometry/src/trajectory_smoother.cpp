@@ -1240,6 +1240,7 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
   // Ipopt's iterates (and so a best feasible point) may leave the limits by its bound relaxation
   // (1e-8 relative): a floor is asked to reach the margin by kConstraintTol more, and counts for
   // that much less, which covers the distance's change over so small a step.
+  const Clock::time_point t0 = Clock::now();
   std::vector<int> keep;
   double dropped_floor_m = std::numeric_limits<double>::infinity();
   if (o.margin_m >= 0 && Clock::now() < deadline)
@@ -1248,10 +1249,15 @@ SmoothingResult smoothPath(const ClearanceModel& model, const Path& input, const
       if (floor_m >= smoothPathFloorThreshold(o)) dropped_floor_m = std::min(dropped_floor_m, floor_m - kConstraintTol);
       else keep.push_back(k);
     }
-  if (keep.size() == static_cast<std::size_t>(model.numTerms())) return smoothPathOf(model, input, o, deadline);
-  const TermSubset subset(model, std::move(keep));
-  SmoothingResult r = smoothPathOf(subset, input, o, deadline);
-  r.min_clearance_m = std::min(r.min_clearance_m, dropped_floor_m);
+  SmoothingResult r;
+  if (keep.size() == static_cast<std::size_t>(model.numTerms())) {
+    r = smoothPathOf(model, input, o, deadline);
+  } else {
+    const TermSubset subset(model, std::move(keep));
+    r = smoothPathOf(subset, input, o, deadline);
+    r.min_clearance_m = std::min(r.min_clearance_m, dropped_floor_m);
+  }
+  r.time_s = secondsSince(t0);  // the floors' search included
   return r;
 }
 
