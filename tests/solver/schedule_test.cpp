@@ -71,7 +71,9 @@ goals:
 class Crossing : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string path = ::testing::TempDir() + "schedule_crossing.yaml";
+    // One file per test: ctest runs the tests of this fixture at once, in processes of their own.
+    const std::string path = ::testing::TempDir() + "schedule_crossing_" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".yaml";
     std::ofstream(path) << kCrossing;
     problem = loadProblem(path);
     plan.problem = problem.name;
